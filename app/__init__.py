@@ -1,0 +1,1 @@
+"""ShipLab web layer: thin adapters (JSON API, pages, LTI) over :mod:`simcore`."""

@@ -1,0 +1,39 @@
+"""``shiplab`` command line: one entry point, one module per sub-command.
+
+Each sub-command module exposes ``add_arguments(parser)`` and ``run(args) -> int``; it is imported
+only when chosen so that ``shiplab simulate`` never loads the web stack.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+SUBCOMMANDS: dict[str, tuple[str, str]] = {
+    "simulate": ("simcore.cli", "run a manoeuvre (JSON in/out, or a Table 2-style table)"),
+    "serve": ("app.serve_cli", "start the web lab (HTTP server)"),
+    "tokens": ("app.api.tokens_cli", "create, list and revoke autograder API tokens"),
+    "platforms": ("app.lti.platforms_cli", "register, list and remove LTI 1.3 platforms"),
+    "keys": ("app.lti.keys_cli", "show and rotate the tool's LTI signing keys"),
+}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = argparse.ArgumentParser(prog="shiplab", description="ShipLab virtual manoeuvring lab")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    chosen = argv[0] if argv and argv[0] in SUBCOMMANDS else None
+    for name, (module_name, help_text) in SUBCOMMANDS.items():
+        sub_parser = sub.add_parser(name, help=help_text, description=help_text)
+        if name == chosen:
+            module = importlib.import_module(module_name)
+            module.add_arguments(sub_parser)
+            sub_parser.set_defaults(_run=module.run)
+    args = parser.parse_args(argv)
+    return int(args._run(args))
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,19 @@
+"""Application factory.
+
+Each domain package (``app.api``, ``app.web``, ``app.lti``) exposes ``install(app, settings)``
+that mounts its routers, middleware and startup hooks, so this file only wires them together.
+"""
+
+from __future__ import annotations
+
+from fastapi import FastAPI
+
+from app import api, lti, web
+
+
+def create_app() -> FastAPI:
+    app = FastAPI(title="ShipLab", version="1")
+    api.install(app)
+    web.install(app)
+    lti.install(app)
+    return app
