@@ -1,7 +1,8 @@
 """Application factory.
 
-Each domain package (``app.api``, ``app.web``, ``app.lti``) exposes ``install(app, settings)``
-that mounts its routers, middleware and startup hooks, so this file only wires them together.
+Each domain package (``app.api``, ``app.web``, ``app.lti``) exposes ``install(app)`` that mounts
+its routers, middleware and startup hooks, so this file only wires them together. Run it with
+``shiplab serve`` or ``uvicorn --factory app.main:create_app``.
 """
 
 from __future__ import annotations
