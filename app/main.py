@@ -3,18 +3,55 @@
 Each domain package (``app.api``, ``app.web``, ``app.lti``) exposes ``install(app)`` that mounts
 its routers, middleware and startup hooks, so this file only wires them together. Run it with
 ``shiplab serve`` or ``uvicorn --factory app.main:create_app``.
+
+The schema is migrated here, before any request is served (several processes starting at once
+take turns, see ``app.store.db.migrate``), so every handler can rely on the tables.
 """
 
 from __future__ import annotations
 
 from fastapi import FastAPI
+from starlette.middleware.sessions import SessionMiddleware
 
 from app import api, lti, web
+from app.api.limits import BodySizeLimitMiddleware
+from app.api.problems import install_problem_handlers
+from app.core.config import Settings, get_settings
+from app.store.db import migrate
+
+SESSION_COOKIE = "shiplab_session"
+SESSION_MAX_AGE_S = 30 * 24 * 3600
+
+DESCRIPTION = """
+ShipLab: the linear sway-yaw manoeuvring model of the paper, as a JSON API.
+
+* Simulations (`/api/v1/simulations`) are stored per owner (browser session cookie, LTI launch
+  or autograder token) and can be replayed with an `Idempotency-Key` header.
+* Autograders use `Authorization: Bearer <token>` (`shiplab tokens create --course KEY --name N`).
+* Every error is an RFC 9457 `application/problem+json` document.
+"""
 
 
-def create_app() -> FastAPI:
-    app = FastAPI(title="ShipLab", version="1")
+def create_app(settings: Settings | None = None) -> FastAPI:
+    settings = settings or get_settings()
+    migrate(str(settings.database_url))
+    app = FastAPI(title="ShipLab", version="1", description=DESCRIPTION,
+                  openapi_url="/openapi.json", docs_url="/docs", redoc_url="/redoc")
+    app.state.settings = settings
+    install_problem_handlers(app)
     api.install(app)
     web.install(app)
     lti.install(app)
+    # Added last = outermost: LTI middleware and every route see request.session.
+    https = settings.is_https
+    app.add_middleware(
+        SessionMiddleware,
+        secret_key=str(settings.secret_key),
+        session_cookie=SESSION_COOKIE,
+        max_age=SESSION_MAX_AGE_S,
+        # Inside an LMS iframe the cookie is third-party: it needs SameSite=None; Secure.
+        same_site="none" if https else "lax",
+        https_only=https,
+    )
+    app.add_middleware(BodySizeLimitMiddleware, max_body_bytes=settings.max_body_bytes)
     return app

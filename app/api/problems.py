@@ -1,0 +1,172 @@
+"""RFC 9457 problem details for every error the app answers.
+
+Every error status (404, 405, 413, 422, 409, 401, 403, 503, and 500 for a bug) leaves as
+``application/problem+json`` with ``type``, ``title``, ``status``, ``detail`` and, for validation
+errors, ``errors: [{"loc": [...], "field": "ship.length_m", "msg": ..., "type": ...}]``.
+
+HTML pages may want their own error pages: the web helper can call
+``set_html_error_renderer(app, render)``; it is used only for non-API paths whose client asks for
+``text/html`` first.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable, Iterable, Sequence
+from http import HTTPStatus
+from typing import Any
+
+from fastapi import FastAPI, Request
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import JSONResponse, Response
+from starlette.exceptions import HTTPException as StarletteHTTPException
+
+PROBLEM_MEDIA_TYPE = "application/problem+json"
+PROBLEM_BASE = "/problems/"
+log = logging.getLogger("shiplab.errors")
+
+HtmlErrorRenderer = Callable[[Request, int, str, list[dict[str, Any]]], Response]
+
+
+class Problem(Exception):
+    """Raise to answer with a problem document (status, short type name, readable detail)."""
+
+    def __init__(self, status: int, detail: str, *, type_name: str | None = None,
+                 title: str | None = None, headers: dict[str, str] | None = None,
+                 **extensions: Any) -> None:
+        super().__init__(detail)
+        self.status = status
+        self.detail = detail
+        self.type_name = type_name
+        self.title = title
+        self.headers = headers
+        self.extensions = extensions
+
+
+def problem_body(status: int, detail: str | None = None, *, type_name: str | None = None,
+                 title: str | None = None, instance: str | None = None,
+                 **extensions: Any) -> dict[str, Any]:
+    try:
+        phrase = HTTPStatus(status).phrase
+    except ValueError:
+        phrase = "Error"
+    body: dict[str, Any] = {
+        "type": f"{PROBLEM_BASE}{type_name}" if type_name else "about:blank",
+        "title": title or phrase,
+        "status": status,
+    }
+    if detail:
+        body["detail"] = detail
+    if instance:
+        body["instance"] = instance
+    body.update(extensions)
+    return body
+
+
+def problem_response(status: int, detail: str | None = None, *,
+                     headers: dict[str, str] | None = None, **kwargs: Any) -> JSONResponse:
+    return JSONResponse(problem_body(status, detail, **kwargs), status_code=status,
+                        media_type=PROBLEM_MEDIA_TYPE, headers=headers)
+
+
+def field_path(loc: Sequence[Any]) -> str:
+    """``["body", "ship", "length_m"]`` → ``"ship.length_m"``; list indices as ``[0]``."""
+    parts: list[str] = []
+    for item in loc:
+        if isinstance(item, int):
+            parts.append(f"[{item}]")
+        else:
+            parts.append(("." if parts else "") + str(item))
+    return "".join(parts)
+
+
+def normalise_errors(errors: Iterable[dict[str, Any]], *, strip_body: bool = True
+                     ) -> list[dict[str, Any]]:
+    """JSON-safe field errors: loc (without the leading "body"), field path, msg, type."""
+    out: list[dict[str, Any]] = []
+    for error in errors:
+        loc = [part if isinstance(part, int | str) else str(part)
+               for part in error.get("loc", ())]
+        if strip_body and loc and loc[0] == "body":
+            loc = loc[1:]
+        msg = str(error.get("msg", "invalid value"))
+        out.append({"loc": loc, "field": field_path(loc) or "(body)", "msg": msg,
+                    "type": str(error.get("type", "invalid"))})
+    return out
+
+
+def validation_problem(errors: list[dict[str, Any]], *, instance: str | None = None
+                       ) -> JSONResponse:
+    summary = "; ".join(f"{e['field']}: {e['msg']}" for e in errors[:10])
+    if len(errors) > 10:
+        summary += f"; and {len(errors) - 10} more"
+    return problem_response(422, summary or "The request is invalid.", type_name="validation",
+                            title="Invalid request", instance=instance, errors=errors)
+
+
+def set_html_error_renderer(app: FastAPI, renderer: HtmlErrorRenderer) -> None:
+    app.state.html_error_renderer = renderer
+
+
+def _wants_html(request: Request) -> bool:
+    if request.url.path.startswith(("/api/", "/lti/", "/healthz", "/readyz", "/openapi")):
+        return False
+    accept = request.headers.get("accept", "")
+    return accept.startswith("text/html") or "text/html" in accept.split(",")[0]
+
+
+def _html_renderer(request: Request) -> HtmlErrorRenderer | None:
+    renderer = getattr(request.app.state, "html_error_renderer", None)
+    return renderer if renderer is not None and _wants_html(request) else None
+
+
+def install_problem_handlers(app: FastAPI) -> None:
+    @app.exception_handler(StarletteHTTPException)
+    async def http_error(request: Request, exc: StarletteHTTPException) -> Response:
+        detail = exc.detail if isinstance(exc.detail, str) else None
+        if exc.status_code == 404 and detail == "Not Found":
+            detail = f"Nothing at {request.url.path}."
+        elif exc.status_code == 405 and detail == "Method Not Allowed":
+            detail = f"{request.method} is not allowed on {request.url.path}."
+        renderer = _html_renderer(request)
+        if renderer is not None:
+            return renderer(request, exc.status_code, detail or "", [])
+        return problem_response(exc.status_code, detail, headers=getattr(exc, "headers", None))
+
+    @app.exception_handler(RequestValidationError)
+    async def request_invalid(request: Request, exc: RequestValidationError) -> Response:
+        errors = normalise_errors(exc.errors())
+        renderer = _html_renderer(request)
+        if renderer is not None:
+            return renderer(request, 422, "The form has errors.", errors)
+        return validation_problem(errors, instance=request.url.path)
+
+    @app.exception_handler(Problem)
+    async def problem(request: Request, exc: Problem) -> Response:
+        renderer = _html_renderer(request)
+        if renderer is not None:
+            return renderer(request, exc.status, exc.detail, [])
+        return problem_response(exc.status, exc.detail, type_name=exc.type_name,
+                                title=exc.title, headers=exc.headers, **exc.extensions)
+
+    try:
+        from simcore import InvalidRequest
+    except ImportError:  # simcore not merged yet: nothing to translate
+        InvalidRequest = None  # type: ignore[assignment,misc]  # noqa: N806
+
+    if InvalidRequest is not None:
+        @app.exception_handler(InvalidRequest)
+        async def simulation_invalid(request: Request, exc: Exception) -> Response:
+            errors = normalise_errors(getattr(exc, "errors", []) or [], strip_body=False)
+            if not errors:
+                errors = [{"loc": [], "field": "(body)", "msg": str(exc), "type": "invalid"}]
+            renderer = _html_renderer(request)
+            if renderer is not None:
+                return renderer(request, 422, "The request is invalid.", errors)
+            return validation_problem(errors, instance=request.url.path)
+
+    @app.exception_handler(Exception)
+    async def unexpected(request: Request, exc: Exception) -> Response:
+        # A bug: log it with the traceback, never leak internals to the client.
+        log.exception("unhandled error on %s %s", request.method, request.url.path)
+        return problem_response(500, "An unexpected error occurred; it has been logged.")

@@ -1,0 +1,9 @@
+"""The list of /api/v1 routers (one module per domain)."""
+
+from __future__ import annotations
+
+from fastapi import APIRouter
+
+
+def all_routers() -> list[APIRouter]:
+    return []

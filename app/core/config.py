@@ -1,0 +1,109 @@
+"""Settings from ``SHIPLAB_*`` environment variables (pydantic-settings).
+
+Dev works with no configuration at all: data lives under ``./var``, the database is a SQLite file
+there and a random secret key is generated once into ``<data_dir>/secret_key`` (mode 0600), so a
+restart keeps sessions valid. ``SHIPLAB_ENV=prod`` refuses to start without a real secret.
+"""
+
+from __future__ import annotations
+
+import os
+import secrets
+import time
+from functools import lru_cache
+from pathlib import Path
+from typing import Literal
+
+from pydantic import Field, model_validator
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+SECRET_FILE_NAME = "secret_key"
+MIN_SECRET_CHARS = 32
+# Values that show up in sample configs and tutorials; never accepted in prod.
+PLACEHOLDER_SECRETS = frozenset(
+    {"", "changeme", "change-me", "change_me", "secret", "dev", "development", "please-change",
+     "replace-me", "insecure", "xxx", "todo", "test"}
+)
+
+
+class InsecureSettings(RuntimeError):
+    """Raised when prod settings are missing a secret or use a placeholder."""
+
+
+def _load_or_create_dev_secret(data_dir: Path) -> str:
+    """Read ``<data_dir>/secret_key``, creating it (0600) exactly once even under a race."""
+    data_dir.mkdir(parents=True, exist_ok=True)
+    path = data_dir / SECRET_FILE_NAME
+    try:
+        fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+    except FileExistsError:
+        # Another process may have created the file but not written it yet.
+        for _ in range(50):
+            text = path.read_text().strip()
+            if text:
+                return text
+            time.sleep(0.02)
+        raise InsecureSettings(f"{path} exists but is empty; delete it to regenerate") from None
+    with os.fdopen(fd, "w") as handle:
+        handle.write(secrets.token_urlsafe(48))
+    return path.read_text().strip()
+
+
+def is_placeholder_secret(value: str | None) -> bool:
+    if value is None:
+        return True
+    stripped = value.strip()
+    return stripped.lower() in PLACEHOLDER_SECRETS or len(stripped) < MIN_SECRET_CHARS
+
+
+class Settings(BaseSettings):
+    model_config = SettingsConfigDict(env_prefix="SHIPLAB_", extra="ignore")
+
+    env: Literal["dev", "test", "prod"] = "dev"
+    data_dir: Path = Path("./var")
+    database_url: str | None = Field(
+        default=None, description="SQLAlchemy URL; default sqlite:///<data_dir>/shiplab.db"
+    )
+    base_url: str | None = Field(
+        default=None, description="Public URL of the tool, e.g. https://lab.example.org"
+    )
+    secret_key: str | None = Field(default=None, repr=False)
+    redis_url: str | None = None
+
+    # Per-request bounds: one request must never eat the machine.
+    max_body_bytes: int = Field(default=131_072, ge=1024)
+    max_duration_s: float = Field(default=7200.0, gt=0)
+    max_series_points: int = Field(default=5000, ge=10)
+    sim_timeout_s: float = Field(default=20.0, gt=0)
+    sim_workers: int = Field(default=2, ge=1, le=64)
+    # Simulations waiting for a worker beyond this are refused with 503 instead of queueing forever.
+    sim_queue_limit: int = Field(default=256, ge=1)
+
+    @model_validator(mode="after")
+    def _derive(self) -> Settings:
+        if self.database_url is None:
+            self.database_url = f"sqlite:///{self.data_dir / 'shiplab.db'}"
+        if self.base_url is not None:
+            self.base_url = self.base_url.rstrip("/")
+        if self.env == "prod":
+            if is_placeholder_secret(self.secret_key):
+                raise InsecureSettings(
+                    "SHIPLAB_SECRET_KEY must be set to a random value of at least "
+                    f"{MIN_SECRET_CHARS} characters when SHIPLAB_ENV=prod"
+                )
+        elif not self.secret_key:
+            self.secret_key = _load_or_create_dev_secret(self.data_dir)
+        return self
+
+    @property
+    def is_https(self) -> bool:
+        return bool(self.base_url and self.base_url.startswith("https://"))
+
+    @property
+    def is_sqlite(self) -> bool:
+        return str(self.database_url).startswith("sqlite")
+
+
+@lru_cache(maxsize=1)
+def get_settings() -> Settings:
+    return Settings()

@@ -1,0 +1,40 @@
+"""``shiplab serve``: run the app with uvicorn (migrations run once before workers start)."""
+
+from __future__ import annotations
+
+import argparse
+import os
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1)")
+    parser.add_argument("--port", type=int, default=8000, help="port to bind (default 8000)")
+    parser.add_argument("--workers", type=int, default=1, help="uvicorn worker processes")
+    parser.add_argument("--log-level", default="info",
+                        choices=["critical", "error", "warning", "info", "debug"])
+
+
+def run(args: argparse.Namespace) -> int:
+    import uvicorn
+
+    from app.core.config import get_settings
+    from app.store.db import dispose_all, migrate
+
+    if not os.environ.get("SHIPLAB_BASE_URL"):
+        # Dev default: the address served (0.0.0.0 is not an address a browser can use).
+        host = "127.0.0.1" if args.host in ("0.0.0.0", "::") else args.host
+        os.environ["SHIPLAB_BASE_URL"] = f"http://{host}:{args.port}"
+    settings = get_settings()
+    migrate(str(settings.database_url))
+    dispose_all()  # do not hand open connections to forked workers
+    print(f"ShipLab on http://{args.host}:{args.port} (env={settings.env}, "
+          f"database={_redact(str(settings.database_url))})", flush=True)
+    uvicorn.run("app.main:create_app", factory=True, host=args.host, port=args.port,
+                workers=args.workers, log_level=args.log_level, proxy_headers=True)
+    return 0
+
+
+def _redact(url: str) -> str:
+    from sqlalchemy.engine import make_url
+
+    return make_url(url).render_as_string(hide_password=True)

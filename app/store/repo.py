@@ -1,0 +1,304 @@
+"""Repository functions: the only place that queries the tables (pages and LTI call these).
+
+Functions take a ``Session`` and flush; callers that own the request decide when to commit,
+except the ``get_or_create_*`` helpers, which commit their insert so that two concurrent first
+requests of the same identity end with one row (the loser re-reads the winner's row).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import secrets
+from collections.abc import Callable, Sequence
+from datetime import datetime
+from typing import Any, TypeVar
+
+from sqlalchemy import func, select
+from sqlalchemy.exc import IntegrityError
+from sqlalchemy.orm import Session
+
+from app.store.base import utcnow
+from app.store.models import ApiToken, Course, GradeAttempt, IdempotencyKey, Owner, Run
+
+T = TypeVar("T")
+
+TOKEN_PREFIX = "slt_"  # ShipLab token; makes leaked tokens easy to grep for
+TOKEN_LOOKUP_CHARS = 12  # characters after the prefix kept in clear for lookup
+SCOPE_GRADE = "grade"
+SCOPE_RUNS_READ = "runs:read"
+SCOPE_SIMULATE = "simulate"
+ALL_SCOPES = (SCOPE_GRADE, SCOPE_RUNS_READ, SCOPE_SIMULATE)
+
+
+def _get_or_create(db: Session, find: Callable[[], T | None], make: Callable[[], T]) -> T:
+    found = find()
+    if found is not None:
+        return found
+    row = make()
+    db.add(row)
+    try:
+        db.commit()
+    except IntegrityError:
+        db.rollback()
+        found = find()
+        if found is None:
+            raise
+        return found
+    return row
+
+
+# ---- owners and courses -------------------------------------------------------------------
+
+
+def get_owner(db: Session, owner_id: int) -> Owner | None:
+    return db.get(Owner, owner_id)
+
+
+def create_guest_owner(db: Session) -> Owner:
+    owner = Owner(kind="guest", guest_key=secrets.token_urlsafe(24))
+    db.add(owner)
+    db.commit()
+    return owner
+
+
+def get_or_create_guest_owner(db: Session, guest_key: str | None = None) -> Owner:
+    if guest_key is None:
+        return create_guest_owner(db)
+    return _get_or_create(
+        db,
+        lambda: db.scalar(select(Owner).where(Owner.guest_key == guest_key)),
+        lambda: Owner(kind="guest", guest_key=guest_key),
+    )
+
+
+def get_course_by_key(db: Session, key: str) -> Course | None:
+    return db.scalar(select(Course).where(Course.key == key))
+
+
+def get_course(db: Session, course_id: int) -> Course | None:
+    return db.get(Course, course_id)
+
+
+def get_or_create_course(db: Session, key: str, title: str | None = None) -> Course:
+    return _get_or_create(
+        db, lambda: get_course_by_key(db, key), lambda: Course(key=key, title=title)
+    )
+
+
+def lti_course_key(issuer: str, deployment_id: str, context_id: str) -> str:
+    """Deterministic course key of an LTI context (stable across launches and processes)."""
+    digest = hashlib.sha256(f"{issuer}\n{deployment_id}\n{context_id}".encode()).hexdigest()
+    return f"lti-{digest[:20]}"
+
+
+def get_or_create_lti_owner(
+    db: Session,
+    *,
+    issuer: str,
+    deployment_id: str,
+    context_id: str | None,
+    user_id: str,
+    name: str | None = None,
+    email: str | None = None,
+    roles: Sequence[str] | None = None,
+    context_title: str | None = None,
+) -> tuple[Owner, Course]:
+    """The owner of one LTI user in one course context, and that course (both created once)."""
+    context = context_id or ""
+    key = lti_course_key(issuer, deployment_id, context)
+
+    def make_course() -> Course:
+        return Course(key=key, title=context_title, lti_issuer=issuer,
+                      lti_deployment_id=deployment_id, lti_context_id=context)
+
+    course = _get_or_create(db, lambda: get_course_by_key(db, key), make_course)
+
+    def find_owner() -> Owner | None:
+        return db.scalar(select(Owner).where(
+            Owner.kind == "lti", Owner.issuer == issuer, Owner.deployment_id == deployment_id,
+            Owner.context_id == context, Owner.user_id == user_id))
+
+    def make_owner() -> Owner:
+        return Owner(kind="lti", issuer=issuer, deployment_id=deployment_id, context_id=context,
+                     user_id=user_id, name=name, email=email,
+                     roles=list(roles or []), course_id=course.id)
+
+    owner = _get_or_create(db, find_owner, make_owner)
+    changed = False
+    for attr, value in (("name", name), ("email", email),
+                        ("roles", list(roles) if roles is not None else None)):
+        if value is not None and getattr(owner, attr) != value:
+            setattr(owner, attr, value)
+            changed = True
+    if context_title and course.title != context_title:
+        course.title = context_title
+        changed = True
+    if changed:
+        db.commit()
+    return owner, course
+
+
+def get_or_create_token_owner(db: Session, token: ApiToken) -> Owner:
+    """The owner that runs made with an API token belong to (one per token)."""
+    key = f"token:{token.id}"
+    return _get_or_create(
+        db,
+        lambda: db.scalar(select(Owner).where(Owner.guest_key == key)),
+        lambda: Owner(kind="token", guest_key=key, name=token.name, course_id=token.course_id),
+    )
+
+
+# ---- runs ---------------------------------------------------------------------------------
+
+
+def add_run(
+    db: Session,
+    *,
+    owner_id: int,
+    course_id: int | None,
+    request: dict[str, Any],
+    metrics: dict[str, Any],
+    criteria: list[Any],
+    warnings: list[Any],
+    simcore_version: str,
+) -> Run:
+    run = Run(owner_id=owner_id, course_id=course_id, request=request, metrics=metrics,
+              criteria=criteria, warnings=warnings, simcore_version=simcore_version,
+              created_at=utcnow())
+    db.add(run)
+    db.flush()
+    return run
+
+
+def get_run(db: Session, run_id: int) -> Run | None:
+    return db.get(Run, run_id)
+
+
+def get_owner_run(db: Session, run_id: int, owner_id: int) -> Run | None:
+    return db.scalar(select(Run).where(Run.id == run_id, Run.owner_id == owner_id))
+
+
+def list_owner_runs(
+    db: Session, owner_id: int, *, limit: int, before_id: int | None = None
+) -> list[Run]:
+    """Newest first; ``before_id`` is the keyset cursor (id of the last run already seen)."""
+    query = select(Run).where(Run.owner_id == owner_id)
+    if before_id is not None:
+        query = query.where(Run.id < before_id)
+    return list(db.scalars(query.order_by(Run.id.desc()).limit(limit)))
+
+
+def list_course_runs(
+    db: Session, course_id: int, *, limit: int, before_id: int | None = None
+) -> list[Run]:
+    query = select(Run).where(Run.course_id == course_id)
+    if before_id is not None:
+        query = query.where(Run.id < before_id)
+    return list(db.scalars(query.order_by(Run.id.desc()).limit(limit)))
+
+
+def count_runs(db: Session) -> int:
+    return int(db.scalar(select(func.count()).select_from(Run)) or 0)
+
+
+# ---- API tokens ---------------------------------------------------------------------------
+
+
+def hash_token(token: str) -> str:
+    return hashlib.sha256(token.encode()).hexdigest()
+
+
+def create_api_token(
+    db: Session, *, course_key: str, name: str, scopes: Sequence[str] = ALL_SCOPES
+) -> tuple[ApiToken, str]:
+    """Create a token; returns the row and the plaintext token (shown once, never stored)."""
+    unknown = sorted(set(scopes) - set(ALL_SCOPES))
+    if unknown:
+        raise ValueError(f"unknown scope(s): {', '.join(unknown)}; known: {', '.join(ALL_SCOPES)}")
+    course = get_or_create_course(db, course_key)
+    secret = secrets.token_urlsafe(32)  # 32 random bytes
+    plaintext = f"{TOKEN_PREFIX}{secret}"
+    token = ApiToken(course_id=course.id, name=name,
+                     prefix=plaintext[: len(TOKEN_PREFIX) + TOKEN_LOOKUP_CHARS],
+                     token_hash=hash_token(plaintext), scopes=list(scopes))
+    db.add(token)
+    db.commit()
+    return token, plaintext
+
+
+def find_active_token(db: Session, plaintext: str) -> ApiToken | None:
+    """The unrevoked token whose hash matches, compared in constant time."""
+    if not plaintext.startswith(TOKEN_PREFIX):
+        return None
+    prefix = plaintext[: len(TOKEN_PREFIX) + TOKEN_LOOKUP_CHARS]
+    token = db.scalar(select(ApiToken).where(ApiToken.prefix == prefix))
+    if token is None or token.revoked_at is not None:
+        return None
+    if not secrets.compare_digest(token.token_hash, hash_token(plaintext)):
+        return None
+    return token
+
+
+def list_api_tokens(db: Session, course_key: str | None = None) -> list[tuple[ApiToken, Course]]:
+    query = select(ApiToken, Course).join(Course, Course.id == ApiToken.course_id)
+    if course_key is not None:
+        query = query.where(Course.key == course_key)
+    return [(t, c) for t, c in db.execute(query.order_by(ApiToken.id))]
+
+
+def revoke_api_token(db: Session, prefix_or_id: str) -> ApiToken | None:
+    query = select(ApiToken).where(ApiToken.prefix == prefix_or_id)
+    if prefix_or_id.isdigit():
+        query = select(ApiToken).where(ApiToken.id == int(prefix_or_id))
+    token = db.scalar(query)
+    if token is None:
+        return None
+    if token.revoked_at is None:
+        token.revoked_at = utcnow()
+        db.commit()
+    return token
+
+
+def touch_token(db: Session, token: ApiToken, when: datetime | None = None) -> None:
+    token.last_used_at = when or utcnow()
+
+
+# ---- idempotency keys ---------------------------------------------------------------------
+
+
+def find_idempotency_key(db: Session, scope: str, key: str) -> IdempotencyKey | None:
+    return db.scalar(
+        select(IdempotencyKey).where(IdempotencyKey.scope == scope, IdempotencyKey.key == key)
+    )
+
+
+def add_idempotency_key(
+    db: Session, *, scope: str, key: str, endpoint: str, request_hash: str,
+    run_id: int | None = None, attempt_id: int | None = None,
+) -> IdempotencyKey:
+    row = IdempotencyKey(scope=scope, key=key, endpoint=endpoint, request_hash=request_hash,
+                         run_id=run_id, attempt_id=attempt_id, created_at=utcnow())
+    db.add(row)
+    db.flush()
+    return row
+
+
+# ---- grading attempts ---------------------------------------------------------------------
+
+
+def add_grade_attempt(
+    db: Session, *, course_id: int | None, token_id: int | None, owner_id: int | None,
+    assignment_id: str | None, student_id: str | None, assignment: dict[str, Any] | None,
+    submission: dict[str, Any], score: float, result: dict[str, Any],
+) -> GradeAttempt:
+    attempt = GradeAttempt(course_id=course_id, token_id=token_id, owner_id=owner_id,
+                           assignment_id=assignment_id, student_id=student_id,
+                           assignment=assignment, submission=submission, score=score,
+                           result=result, created_at=utcnow())
+    db.add(attempt)
+    db.flush()
+    return attempt
+
+
+def get_grade_attempt(db: Session, attempt_id: int) -> GradeAttempt | None:
+    return db.get(GradeAttempt, attempt_id)
