@@ -6,4 +6,6 @@ from fastapi import APIRouter
 
 
 def all_routers() -> list[APIRouter]:
-    return []
+    from app.api import courses, grade, ships, simulations
+
+    return [simulations.router, ships.router, courses.router, grade.router]

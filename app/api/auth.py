@@ -1,0 +1,99 @@
+"""Who is calling the JSON API: an autograder token (``Authorization: Bearer``) or a session owner.
+
+Tokens are scoped to one course; a token owner (kind ``token``, one per token) owns the runs the
+token creates. A malformed, unknown or revoked token is a 401 — never a silent fall back to a
+guest, so a misconfigured autograder notices at once.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Annotated
+
+from fastapi import Depends, Request
+from sqlalchemy.orm import Session
+
+from app.api.problems import Problem
+from app.deps import DbSession, find_current_owner, get_current_owner
+from app.store import repo
+from app.store.base import utcnow
+from app.store.models import ApiToken, Course, Owner
+
+BEARER_CHALLENGE = 'Bearer realm="shiplab"'
+
+
+def _unauthorized(detail: str, error: str = "invalid_token") -> Problem:
+    return Problem(401, detail, type_name="unauthorized",
+                   headers={"WWW-Authenticate": f'{BEARER_CHALLENGE}, error="{error}"'})
+
+
+def _token_from_header(request: Request, db: Session) -> ApiToken | None:
+    header = request.headers.get("authorization")
+    if header is None:
+        return None
+    scheme, _, value = header.partition(" ")
+    if scheme.lower() != "bearer" or not value.strip():
+        raise _unauthorized("Use 'Authorization: Bearer <token>'.", "invalid_request")
+    token = repo.find_active_token(db, value.strip())
+    if token is None:
+        raise _unauthorized("The token is unknown or has been revoked.")
+    token.last_used_at = utcnow()
+    db.commit()
+    return token
+
+
+def optional_token(request: Request, db: DbSession) -> ApiToken | None:
+    return _token_from_header(request, db)
+
+
+def required_token(request: Request, db: DbSession) -> ApiToken:
+    token = _token_from_header(request, db)
+    if token is None:
+        raise Problem(401, "This endpoint needs 'Authorization: Bearer <token>' "
+                           "(shiplab tokens create --course KEY --name NAME).",
+                      type_name="unauthorized", headers={"WWW-Authenticate": BEARER_CHALLENGE})
+    return token
+
+
+OptionalToken = Annotated[ApiToken | None, Depends(optional_token)]
+RequiredToken = Annotated[ApiToken, Depends(required_token)]
+
+
+def require_scope(token: ApiToken, scope: str) -> None:
+    if scope not in (token.scopes or []):
+        raise Problem(403, f"This token lacks the '{scope}' scope.", type_name="forbidden")
+
+
+def require_course(db: Session, token: ApiToken, course_key: str) -> Course:
+    """The token's course if it is ``course_key``; 403 for any other course (existing or not)."""
+    course = repo.get_course(db, token.course_id)
+    if course is None or course.key != course_key:
+        raise Problem(403, "This token belongs to another course.", type_name="forbidden")
+    return course
+
+
+@dataclass(frozen=True)
+class ApiClient:
+    owner: Owner
+    course_id: int | None
+    token: ApiToken | None
+
+
+def api_client(request: Request, db: DbSession, token: OptionalToken) -> ApiClient:
+    """Caller allowed to create runs: a token with the simulate scope, or a session owner."""
+    if token is not None:
+        require_scope(token, repo.SCOPE_SIMULATE)
+        return ApiClient(repo.get_or_create_token_owner(db, token), token.course_id, token)
+    owner = get_current_owner(request, db)
+    return ApiClient(owner, owner.course_id, None)
+
+
+def api_reader(request: Request, db: DbSession, token: OptionalToken) -> Owner | None:
+    """Caller reading its own runs; None when nobody is known (reads never create guests)."""
+    if token is not None:
+        return repo.get_or_create_token_owner(db, token)
+    return find_current_owner(request, db)
+
+
+Client = Annotated[ApiClient, Depends(api_client)]
+Reader = Annotated[Owner | None, Depends(api_reader)]

@@ -1,0 +1,105 @@
+"""``POST /api/v1/grade`` (token scope ``grade``) and the public assignment catalogue."""
+
+from __future__ import annotations
+
+from typing import Annotated, Any
+
+from fastapi import APIRouter, Path
+from fastapi.responses import JSONResponse
+from pydantic import BaseModel, ConfigDict, Field
+from starlette.concurrency import run_in_threadpool
+
+from app.api.auth import RequiredToken, require_course, require_scope
+from app.api.problems import Problem
+from app.api.responses import problems
+from app.api.simulations import IdempotencyKeyHeader, translate
+from app.deps import DbSession, SettingsDep
+from app.grading import Assignment, Submission, get_assignment, list_assignments
+from app.services import grading as service
+from app.services.runner import Overloaded, SimulationFailed
+from app.services.simulations import IdempotencyMismatch
+from app.store import repo
+
+router = APIRouter(prefix="/api/v1", tags=["grading"])
+
+AssignmentId = Annotated[str, Field(min_length=1, max_length=128,
+                                    pattern=r"^[A-Za-z0-9._-]+$")]
+
+
+class GradeRequest(BaseModel):
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, json_schema_extra={
+        "examples": [{"assignment": "paper-turning-circle",
+                      "submission": {"answers": {"advance_m": 400.0}},
+                      "student_id": "s123"}]})
+
+    assignment: AssignmentId | Assignment = Field(
+        description="a catalogue id (GET /api/v1/assignments) or an inline assignment")
+    submission: Submission
+    student_id: Annotated[str, Field(max_length=255)] | None = None
+    course: Annotated[str, Field(min_length=1, max_length=128)] | None = Field(
+        default=None, description="course key; if given it must be the token's course")
+
+
+class TestOut(BaseModel):
+    name: str
+    points: float
+    max_points: float
+    message: str
+
+
+class GradeOut(BaseModel):
+    """PrairieLearn-style result (Gradescope reads score/tests the same way)."""
+
+    model_config = ConfigDict(extra="allow")
+    attempt_id: int
+    score: float = Field(ge=0, le=1)
+    points: float
+    max_points: float
+    gradable: bool
+    message: str
+    tests: list[TestOut]
+    metrics: dict[str, Any]
+
+
+@router.post("/grade", summary="Grade a submission by re-simulating", response_model=None,
+             responses={200: {"model": GradeOut}, **problems(401, 403, 404, 413, 422, 503)})
+async def grade(body: GradeRequest, db: DbSession, token: RequiredToken, settings: SettingsDep,
+                idempotency_key: IdempotencyKeyHeader = None) -> JSONResponse:
+    require_scope(token, repo.SCOPE_GRADE)
+    if body.course is not None:
+        await run_in_threadpool(require_course, db, token, body.course)
+    if isinstance(body.assignment, str):
+        assignment = get_assignment(body.assignment)
+        if assignment is None:
+            raise Problem(404, f"No assignment {body.assignment!r} in the catalogue.",
+                          type_name="not-found")
+        inline = False
+    else:
+        assignment, inline = body.assignment, True
+    try:
+        graded = await service.grade_submission(
+            db, settings=settings, assignment=assignment, submission=body.submission,
+            course_id=token.course_id, token_id=token.id, student_id=body.student_id,
+            inline=inline, idempotency_key=idempotency_key,
+            request_payload=body.model_dump(mode="json"))
+    except (IdempotencyMismatch, Overloaded, SimulationFailed) as exc:
+        raise translate(exc) from exc  # type: ignore[misc]
+    headers = {"Idempotent-Replayed": "true"} if graded.replayed else None
+    return JSONResponse(graded.body, headers=headers)
+
+
+@router.get("/assignments", summary="The built-in assignment catalogue")
+async def assignments() -> list[dict[str, Any]]:
+    return [{"id": a.id, "title": a.title, "description": a.description}
+            for a in list_assignments()]
+
+
+@router.get("/assignments/{assignment_id}", summary="One catalogue assignment",
+            responses=problems(404, 422))
+async def assignment(
+    assignment_id: Annotated[str, Path(max_length=128, pattern=r"^[A-Za-z0-9._-]+$")],
+) -> dict[str, Any]:
+    found = get_assignment(assignment_id)
+    if found is None:
+        raise Problem(404, f"No assignment {assignment_id!r}.", type_name="not-found")
+    return found.public()

@@ -1,0 +1,162 @@
+"""Pydantic models of the JSON API, mirroring ``contract.md``.
+
+Numeric ranges and help texts come from ``simcore.limits.FIELDS`` (one source of truth); simcore
+validates again (it also serves the CLI), and anything it refuses becomes the same 422 problem.
+Unknown fields are refused (``extra="forbid"``) so a typo such as ``lenght_m`` is reported instead
+of silently ignored.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+try:
+    from simcore import limits as _limits
+
+    LIMITS: dict[str, Any] = dict(getattr(_limits, "FIELDS", {}))
+except ImportError:  # only while simcore is not merged; ranges then come from simcore at run time
+    LIMITS = {}
+
+MAX_SPIRAL_ANGLES = 61
+
+
+def limited(key: str, description: str = "") -> Any:
+    """``Field`` with ``ge``/``le``/description taken from ``simcore.limits.FIELDS[key]``."""
+    limit = LIMITS.get(key)
+    kwargs: dict[str, Any] = {"default": None}
+    text = description
+    if limit is not None:
+        low, high = getattr(limit, "min", None), getattr(limit, "max", None)
+        unit = getattr(limit, "unit", "") or ""
+        help_text = getattr(limit, "help", "") or description
+        if low is not None:
+            kwargs["ge"] = low
+        if high is not None:
+            kwargs["le"] = high
+        default = getattr(limit, "default", None)
+        parts = [help_text]
+        if low is not None and high is not None:
+            parts.append(f"range {low}–{high} {unit}".strip())
+        if default is not None:
+            parts.append(f"default {default}")
+        text = "; ".join(p for p in parts if p)
+    kwargs["description"] = text or None
+    return Field(**kwargs)
+
+
+class Strict(BaseModel):
+    # allow_inf_nan=False: Python's json accepts NaN/Infinity literals; the model must not.
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+
+
+class Derivatives(Strict):
+    """Hydrodynamic derivatives in the prime system (per radian of rudder) overriding estimates."""
+
+    Yv: float | None = limited("ship.derivatives.Yv")
+    Yr: float | None = limited("ship.derivatives.Yr")
+    Nv: float | None = limited("ship.derivatives.Nv")
+    Nr: float | None = limited("ship.derivatives.Nr")
+    Yvdot: float | None = limited("ship.derivatives.Yvdot")
+    Yrdot: float | None = limited("ship.derivatives.Yrdot")
+    Nvdot: float | None = limited("ship.derivatives.Nvdot")
+    Nrdot: float | None = limited("ship.derivatives.Nrdot")
+    Ydelta: float | None = limited("ship.derivatives.Ydelta")
+    Ndelta: float | None = limited("ship.derivatives.Ndelta")
+
+
+class Ship(Strict):
+    preset: Annotated[str, Field(min_length=1, max_length=64)] | None = Field(
+        default=None, description="Preset name (GET /api/v1/ships/presets); fields override it")
+    length_m: float | None = limited("ship.length_m", "waterline length L")
+    beam_m: float | None = limited("ship.beam_m", "beam B")
+    draught_m: float | None = limited("ship.draught_m", "draught T")
+    block_coefficient: float | None = limited("ship.block_coefficient", "block coefficient C_B")
+    mass_t: float | None = limited("ship.mass_t", "displacement mass")
+    xcg_m: float | None = limited("ship.xcg_m", "longitudinal centre of gravity from midship")
+    radius_of_gyration_ratio: float | None = limited(
+        "ship.radius_of_gyration_ratio", "k_zz / L about the centre of gravity")
+    water_density_kg_m3: float | None = limited("ship.water_density_kg_m3", "water density")
+    rudder_area_m2: float | None = limited("ship.rudder_area_m2", "rudder area A_R")
+    rudder_lift_slope_per_deg: float | None = limited(
+        "ship.rudder_lift_slope_per_deg", "rudder lift slope dC_L/dδ per degree")
+    derivatives: Derivatives | None = None
+
+
+class Manoeuvre(Strict):
+    kind: Literal["turning_circle", "zigzag", "pullout", "spiral", "initial_turning"]
+    speed_kn: float | None = limited("manoeuvre.speed_kn", "approach speed")
+    rudder_deg: float | None = limited("manoeuvre.rudder_deg", "rudder angle (positive: to port)")
+    heading_deg: float | None = limited("manoeuvre.heading_deg", "zig-zag heading switch angle")
+    rudder_rate_deg_s: float | None = limited(
+        "manoeuvre.rudder_rate_deg_s", "rudder rate; null = step rudder")
+    duration_s: float | None = limited("manoeuvre.duration_s", "null = long enough")
+    rudder_angles_deg: list[float] | None = Field(
+        default=None, max_length=MAX_SPIRAL_ANGLES, description="spiral: the rudder angles")
+
+
+class Solver(Strict):
+    method: Literal["exact", "fixed_step"] = "exact"
+    dt_s: float | None = limited("solver.dt_s", "time step of the fixed-step integrator")
+
+
+class Output(Strict):
+    series_dt_s: float | None = limited("output.series_dt_s", "series sampling interval")
+    include_series: bool = True
+
+
+class SimulationRequest(Strict):
+    ship: Ship
+    manoeuvre: Manoeuvre
+    model: Literal["linear", "mmg"] = "linear"
+    solver: Solver | None = None
+    output: Output | None = None
+
+    model_config = ConfigDict(
+        extra="forbid", allow_inf_nan=False,
+        json_schema_extra={"examples": [{
+            "ship": {"preset": "paper-table1"},
+            "manoeuvre": {"kind": "turning_circle", "speed_kn": 25, "rudder_deg": -35},
+            "model": "linear",
+        }]},
+    )
+
+    def to_simcore(self) -> dict[str, Any]:
+        return self.model_dump(exclude_none=True)
+
+
+class EstimateRequest(Strict):
+    ship: Ship
+    speed_kn: float | None = limited("manoeuvre.speed_kn", "approach speed")
+
+
+class RunSummary(BaseModel):
+    id: int
+    created_at: str
+    kind: str | None = None
+    preset: str | None = None
+    metrics: dict[str, Any]
+    version: str
+
+
+class RunPage(BaseModel):
+    items: list[RunSummary]
+    next_cursor: str | None = Field(
+        default=None, description="pass as ?cursor= to get the next (older) page; null at the end")
+
+
+class CourseRunSummary(RunSummary):
+    owner: dict[str, Any]
+
+
+class CourseRunPage(BaseModel):
+    items: list[CourseRunSummary]
+    next_cursor: str | None = None
+
+
+class Preset(BaseModel):
+    name: str
+    title: str | None = None
+    description: str | None = None
+

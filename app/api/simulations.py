@@ -1,0 +1,113 @@
+"""``/api/v1/simulations``: create (201 + Location, Idempotency-Key), read, list own runs."""
+
+from __future__ import annotations
+
+from typing import Annotated, Any
+
+from fastapi import APIRouter, Header, Path, Query
+from fastapi.responses import JSONResponse
+from pydantic import BaseModel, ConfigDict
+from starlette.concurrency import run_in_threadpool
+
+from app.api.auth import Client, Reader
+from app.api.problems import Problem, validation_problem
+from app.api.responses import problems
+from app.api.schemas import RunPage, SimulationRequest
+from app.deps import DbSession, SettingsDep
+from app.services import simulations as service
+from app.services.runner import Overloaded, SimulationFailed
+
+router = APIRouter(prefix="/api/v1/simulations", tags=["simulations"])
+
+MAX_ID = 2**31 - 1  # fits every backend's integer column
+IDEMPOTENCY_KEY_PATTERN = r"^[\x21-\x7e]{1,255}$"
+
+IdempotencyKeyHeader = Annotated[str | None, Header(
+    alias="Idempotency-Key", pattern=IDEMPOTENCY_KEY_PATTERN,
+    description="Any unique string (e.g. a UUID). Replaying it with the same body returns the "
+                "first run; with another body it is refused (422).")]
+RunId = Annotated[int, Path(ge=1, le=MAX_ID, description="run id")]
+
+
+class SimulationResult(BaseModel):
+    """A stored run: ``{"id": …, **simulation response}`` plus the request and creation time."""
+
+    model_config = ConfigDict(extra="allow")
+    id: int
+    created_at: str
+    request: dict[str, Any]
+    metrics: dict[str, Any]
+    criteria: list[Any]
+    warnings: list[Any]
+    model: dict[str, Any] | None = None
+    series: dict[str, Any] | None = None
+    version: str
+
+
+def translate(exc: Exception) -> Problem | None:
+    """Service exceptions → problems (InvalidRequest is handled app-wide)."""
+    if isinstance(exc, service.IdempotencyMismatch):
+        return Problem(422, str(exc), type_name="idempotency-key-reused")
+    if isinstance(exc, Overloaded):
+        return Problem(503, str(exc), type_name="overloaded", headers={"Retry-After": "1"})
+    if isinstance(exc, SimulationFailed):
+        return Problem(422, f"The simulation failed for these inputs ({exc}).",
+                       type_name="simulation-failed")
+    return None
+
+
+@router.post("", status_code=201, summary="Run and store a simulation",
+             response_model=None,
+             responses={201: {"model": SimulationResult,
+                              "headers": {"Location": {"schema": {"type": "string"}}}},
+                        **problems(401, 403, 413, 422, 503)})
+async def create_simulation(body: SimulationRequest, db: DbSession, client: Client,
+                            settings: SettingsDep,
+                            idempotency_key: IdempotencyKeyHeader = None) -> JSONResponse:
+    try:
+        created = await service.create_simulation_result(
+            db, owner_id=client.owner.id, request=body.to_simcore(),
+            course_id=client.course_id, idempotency_key=idempotency_key, settings=settings)
+    except service.RequestTooLarge as exc:
+        return validation_problem([{**e, "field": ".".join(map(str, e["loc"]))}
+                                   for e in exc.errors])
+    except (service.IdempotencyMismatch, Overloaded, SimulationFailed) as exc:
+        raise translate(exc) from exc  # type: ignore[misc]
+    headers = {"Location": f"/api/v1/simulations/{created.run_id}"}
+    if created.replayed:
+        headers["Idempotent-Replayed"] = "true"
+    return JSONResponse(created.body, status_code=201, headers=headers)
+
+
+@router.get("/{run_id}", summary="One of your runs (series regenerated)", response_model=None,
+            responses={200: {"model": SimulationResult}, **problems(401, 404, 422, 503)})
+async def read_simulation(run_id: RunId, db: DbSession, owner: Reader,
+                          include_series: bool = True) -> JSONResponse:
+    if owner is None:
+        raise Problem(404, f"No run {run_id} of yours.", type_name="not-found")
+    try:
+        body = await service.get_simulation(db, run_id, owner.id, include_series=include_series)
+    except (Overloaded, SimulationFailed) as exc:
+        raise translate(exc) from exc  # type: ignore[misc]
+    if body is None:
+        raise Problem(404, f"No run {run_id} of yours.", type_name="not-found")
+    return JSONResponse(body)
+
+
+@router.get("", summary="Your runs, newest first", response_model=RunPage,
+            responses=problems(401, 422))
+async def list_simulations(
+    db: DbSession, owner: Reader,
+    limit: Annotated[int, Query(ge=1, le=service.MAX_PAGE)] = 20,
+    cursor: Annotated[str | None, Query(max_length=32, description="next_cursor of the "
+                                                                   "previous page")] = None,
+) -> dict[str, Any]:
+    try:
+        service.decode_cursor(cursor)
+    except ValueError:
+        raise Problem(422, "The cursor is not one this server issued.",
+                      type_name="validation", errors=[{"loc": ["query", "cursor"],
+                      "field": "cursor", "msg": "invalid cursor", "type": "invalid"}]) from None
+    if owner is None:
+        return {"items": [], "next_cursor": None}
+    return await run_in_threadpool(service.list_simulations, db, owner.id, limit, cursor)

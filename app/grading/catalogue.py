@@ -1,0 +1,75 @@
+"""Built-in assignments, addressable by id from ``POST /api/v1/grade`` and from LTI links."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from app.grading.spec import Assignment
+
+_CATALOGUE: dict[str, dict[str, Any]] = {
+    "paper-turning-circle": {
+        "title": "Turning circle of the paper's ship (Table 1), 35° rudder at 25 kn",
+        "description": (
+            "Simulate the paper's turning test with the converged (exact) solution and report "
+            "advance, transfer and tactical diameter in metres, each within 2 %."),
+        "request": {
+            "ship": {"preset": "paper-table1"},
+            "manoeuvre": {"kind": "turning_circle", "speed_kn": 25, "rudder_deg": -35},
+            "model": "linear",
+        },
+        "questions": [
+            {"metric": "advance_m", "rel_tol": 0.02, "points": 1, "label": "advance"},
+            {"metric": "transfer_m", "rel_tol": 0.02, "points": 1, "label": "transfer"},
+            {"metric": "tactical_diameter_m", "rel_tol": 0.02, "points": 1,
+             "label": "tactical diameter"},
+        ],
+    },
+    "zigzag-10-10-imo": {
+        "title": "10/10 zig-zag of the paper's ship at 25 kn",
+        "description": (
+            "Run the IMO 10°/10° zig-zag test and report the first and second overshoot angles "
+            "(degrees, within ±0.5°)."),
+        "request": {
+            "ship": {"preset": "paper-table1"},
+            "manoeuvre": {"kind": "zigzag", "speed_kn": 25, "rudder_deg": 10, "heading_deg": 10},
+            "model": "linear",
+        },
+        "questions": [
+            {"metric": "first_overshoot_deg", "abs_tol": 0.5, "points": 1,
+             "label": "first overshoot"},
+            {"metric": "second_overshoot_deg", "abs_tol": 0.5, "points": 1,
+             "label": "second overshoot"},
+        ],
+    },
+    "rudder-area-design-td4l": {
+        "title": "Choose the rudder area so that the tactical diameter is at most 4 L",
+        "description": (
+            "Starting from the paper's ship turning at 25 kn with 35° rudder, choose the rudder "
+            "area (2–20 m²) so that TD/L ≤ 4."),
+        "request": {
+            "ship": {"preset": "paper-table1"},
+            "manoeuvre": {"kind": "turning_circle", "speed_kn": 25, "rudder_deg": -35},
+            "model": "linear",
+        },
+        "parameters": [{"path": "ship.rudder_area_m2", "min": 2.0, "max": 20.0, "unit": "m²"}],
+        "targets": [
+            {"metric": "tactical_diameter_over_length", "op": "<=", "value": 4.0, "points": 1,
+             "label": "TD/L ≤ 4"},
+        ],
+    },
+}
+
+
+def list_assignments() -> list[Assignment]:
+    return [get_assignment(key) for key in _CATALOGUE]  # type: ignore[misc]
+
+
+def get_assignment(assignment_id: str) -> Assignment | None:
+    spec = _CATALOGUE.get(assignment_id)
+    if spec is None:
+        return None
+    return Assignment.model_validate({"id": assignment_id, **spec})
+
+
+def assignment_ids() -> list[str]:
+    return list(_CATALOGUE)

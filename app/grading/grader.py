@@ -1,0 +1,193 @@
+"""``grade(assignment, submission)``: re-simulate and score, PrairieLearn/Gradescope style."""
+
+from __future__ import annotations
+
+import copy
+import math
+import operator
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+from app.grading.spec import Assignment, CriterionQuestion, MetricQuestion, Submission, Target
+
+OPS = {"<=": operator.le, ">=": operator.ge, "<": operator.lt, ">": operator.gt}
+
+
+@dataclass
+class TestResult:
+    name: str
+    points: float
+    max_points: float
+    message: str
+
+
+@dataclass
+class GradeResult:
+    score: float  # 0..1
+    points: float
+    max_points: float
+    tests: list[TestResult]
+    metrics: dict[str, Any]
+    criteria: list[Any] = field(default_factory=list)
+    warnings: list[Any] = field(default_factory=list)
+    version: str = ""
+    assignment_id: str | None = None
+    message: str = ""
+
+    def to_dict(self) -> dict[str, Any]:
+        body = asdict(self)
+        body["gradable"] = True
+        return body
+
+
+def _fmt(value: float) -> str:
+    return f"{value:.4g}"
+
+
+def _simulate(request: dict[str, Any]) -> tuple[dict[str, Any] | None, str]:
+    import simcore
+
+    try:
+        return simcore.simulate(request), ""
+    except simcore.InvalidRequest as exc:
+        errors = getattr(exc, "errors", []) or []
+        text = "; ".join(f"{'.'.join(map(str, e.get('loc', [])))}: {e.get('msg')}"
+                         for e in errors) or str(exc)
+        return None, text
+
+
+def _criterion(criteria: list[Any], name: str) -> dict[str, Any] | None:
+    for item in criteria:
+        if isinstance(item, dict) and item.get("name") == name:
+            return item
+    return None
+
+
+def _grade_metric(q: MetricQuestion, answers: dict[str, Any], metrics: dict[str, Any],
+                  reveal: bool) -> TestResult:
+    name = q.label or q.metric
+    reference = metrics.get(q.metric)
+    answer = answers.get(q.metric)
+    if not isinstance(reference, int | float) or not math.isfinite(reference):
+        return TestResult(name, 0.0, q.points, "The reference run has no value for this metric.")
+    if answer is None:
+        return TestResult(name, 0.0, q.points, f"No answer given for {q.metric}.")
+    if isinstance(answer, bool):
+        return TestResult(name, 0.0, q.points, f"{q.metric} needs a number, not true/false.")
+    tolerance = q.tolerance(float(reference))
+    error = float(answer) - float(reference)
+    shown = f" (reference {_fmt(reference)})" if reveal else ""
+    if abs(error) <= tolerance:
+        return TestResult(name, q.points, q.points,
+                          f"Correct: {_fmt(answer)} is within ±{_fmt(tolerance)}{shown}.")
+    direction = "too high" if error > 0 else "too low"
+    return TestResult(name, 0.0, q.points,
+                      f"{_fmt(answer)} is {direction} (allowed ±{_fmt(tolerance)}){shown}.")
+
+
+def _grade_criterion(q: CriterionQuestion, answers: dict[str, Any], criteria: list[Any]
+                     ) -> TestResult:
+    name = q.label or f"criterion {q.criterion}"
+    reference = _criterion(criteria, q.criterion)
+    answer = answers.get(q.criterion)
+    if reference is None:
+        return TestResult(name, 0.0, q.points, "The reference run has no such criterion.")
+    if not isinstance(answer, bool):
+        return TestResult(name, 0.0, q.points,
+                          f"Answer {q.criterion} with true (met) or false (not met).")
+    if answer == bool(reference.get("passed")):
+        return TestResult(name, q.points, q.points, "Correct.")
+    return TestResult(name, 0.0, q.points, "Incorrect: check the value against the limit.")
+
+
+def _set_path(request: dict[str, Any], path: str, value: float) -> None:
+    section, key = path.split(".", 1)
+    request.setdefault(section, {})[key] = value
+
+
+def _grade_design(assignment: Assignment, submission: Submission
+                  ) -> tuple[list[TestResult], dict[str, Any] | None]:
+    tests: list[TestResult] = []
+    allowed = {p.path: p for p in assignment.parameters}
+    request = copy.deepcopy(assignment.request.to_simcore())
+    usable = True
+    for path in sorted(set(submission.design) - set(allowed)):
+        tests.append(TestResult(f"design {path}", 0.0, 0.0,
+                                f"{path} may not be changed in this assignment (ignored)."))
+    for path, parameter in allowed.items():
+        value = submission.design.get(path)
+        if value is None:
+            usable = False
+            tests.append(TestResult(f"design {path}", 0.0, 0.0, f"No value given for {path}."))
+        elif not parameter.min <= value <= parameter.max:
+            usable = False
+            unit = f" {parameter.unit}" if parameter.unit else ""
+            tests.append(TestResult(
+                f"design {path}", 0.0, 0.0,
+                f"{_fmt(value)}{unit} is outside the allowed "
+                f"{_fmt(parameter.min)}–{_fmt(parameter.max)}{unit}."))
+        else:
+            _set_path(request, path, value)
+    response: dict[str, Any] | None = None
+    failure = "the design is incomplete or out of bounds"
+    if usable:
+        response, failure = _simulate(request)
+    metrics = (response or {}).get("metrics") or {}
+    for target in assignment.targets:
+        tests.append(_grade_target(target, metrics, response is not None, failure))
+    return tests, response
+
+
+def _grade_target(target: Target, metrics: dict[str, Any], simulated: bool, failure: str
+                  ) -> TestResult:
+    name = target.label or f"{target.metric} {target.op} {_fmt(target.value)}"
+    if not simulated:
+        return TestResult(name, 0.0, target.points, f"Not simulated: {failure}.")
+    value = metrics.get(target.metric)
+    if not isinstance(value, int | float) or not math.isfinite(value):
+        return TestResult(name, 0.0, target.points, f"The run produced no {target.metric}.")
+    if OPS[target.op](value, target.value):
+        return TestResult(name, target.points, target.points,
+                          f"Reached: {target.metric} = {_fmt(value)}.")
+    return TestResult(name, 0.0, target.points,
+                      f"Not reached: {target.metric} = {_fmt(value)}.")
+
+
+def grade(assignment: Assignment, submission: Submission) -> GradeResult:
+    """Re-simulate the assignment (with the student's design, if any) and score the submission.
+
+    Raises ``simcore.InvalidRequest`` only if the assignment itself is invalid; a student's
+    invalid design is a failed test, not an error.
+    """
+    import simcore
+
+    tests: list[TestResult] = []
+    response: dict[str, Any] | None = None
+    if assignment.questions:
+        response = simcore.simulate(assignment.request.to_simcore())
+        metrics = response.get("metrics") or {}
+        criteria = response.get("criteria") or []
+        for question in assignment.questions:
+            if isinstance(question, MetricQuestion):
+                tests.append(_grade_metric(question, submission.answers, metrics,
+                                           assignment.reveal_reference))
+            else:
+                tests.append(_grade_criterion(question, submission.answers, criteria))
+    if assignment.targets:
+        design_tests, design_response = _grade_design(assignment, submission)
+        tests.extend(design_tests)
+        response = design_response if design_response is not None else response
+    points = sum(t.points for t in tests)
+    max_points = sum(t.max_points for t in tests)
+    score = points / max_points if max_points > 0 else 0.0
+    passed = sum(1 for t in tests if t.max_points > 0 and t.points >= t.max_points)
+    graded = sum(1 for t in tests if t.max_points > 0)
+    return GradeResult(
+        score=round(score, 6), points=points, max_points=max_points, tests=tests,
+        metrics=(response or {}).get("metrics") or {},
+        criteria=(response or {}).get("criteria") or [],
+        warnings=(response or {}).get("warnings") or [],
+        version=str((response or {}).get("version") or getattr(simcore, "__version__", "")),
+        assignment_id=assignment.id,
+        message=f"{passed} of {graded} tests passed.",
+    )

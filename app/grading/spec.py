@@ -1,0 +1,95 @@
+"""Assignment and submission models.
+
+An assignment is a simulation request (ship + manoeuvre) plus what is asked:
+- ``questions``: metrics the student reports (compared with the re-simulated reference within a
+  tolerance) or IMO criteria whose pass/fail the student states;
+- or, for a design task, ``parameters`` the student chooses (each within bounds) and ``targets``
+  the re-simulated design must reach (e.g. ``tactical_diameter_over_length <= 4``).
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from app.api.schemas import SimulationRequest
+
+Points = Annotated[float, Field(gt=0, le=100)]
+MetricName = Annotated[str, Field(min_length=1, max_length=64, pattern=r"^[a-z0-9_]+$")]
+# Which request fields a design task may let the student set ("ship.rudder_area_m2", …).
+ParameterPath = Annotated[str, Field(pattern=r"^(ship|manoeuvre)\.[a-z0-9_]+$", max_length=64)]
+
+
+class Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+
+
+class MetricQuestion(Strict):
+    metric: MetricName
+    points: Points = 1.0
+    rel_tol: Annotated[float, Field(ge=0, le=1)] | None = None
+    abs_tol: Annotated[float, Field(ge=0)] | None = None
+    label: Annotated[str, Field(max_length=200)] | None = None
+
+    def tolerance(self, reference: float) -> float:
+        rel = self.rel_tol if self.rel_tol is not None else (0.02 if self.abs_tol is None else 0)
+        return max(self.abs_tol or 0.0, rel * abs(reference))
+
+
+class CriterionQuestion(Strict):
+    """The student states whether the named IMO criterion is met (answer: true/false)."""
+
+    criterion: MetricName
+    points: Points = 1.0
+    label: Annotated[str, Field(max_length=200)] | None = None
+
+
+class DesignParameter(Strict):
+    path: ParameterPath
+    min: float
+    max: float
+    unit: Annotated[str, Field(max_length=16)] = ""
+
+    @model_validator(mode="after")
+    def _ordered(self) -> DesignParameter:
+        if self.min > self.max:
+            raise ValueError("min must not exceed max")
+        return self
+
+
+class Target(Strict):
+    metric: MetricName
+    op: Literal["<=", ">=", "<", ">"]
+    value: float
+    points: Points = 1.0
+    label: Annotated[str, Field(max_length=200)] | None = None
+
+
+class Assignment(Strict):
+    id: Annotated[str, Field(max_length=128)] | None = None
+    title: Annotated[str, Field(max_length=200)] = "Assignment"
+    description: Annotated[str, Field(max_length=4000)] = ""
+    request: SimulationRequest
+    questions: Annotated[list[MetricQuestion | CriterionQuestion], Field(max_length=50)] = []
+    parameters: Annotated[list[DesignParameter], Field(max_length=10)] = []
+    targets: Annotated[list[Target], Field(max_length=20)] = []
+    # Show the reference value in feedback messages (off: students only learn high/low).
+    reveal_reference: bool = False
+
+    @model_validator(mode="after")
+    def _asks_something(self) -> Assignment:
+        if not self.questions and not self.targets:
+            raise ValueError("an assignment needs questions or design targets")
+        if self.targets and not self.parameters:
+            raise ValueError("a design assignment needs parameters the student may choose")
+        return self
+
+    def public(self) -> dict[str, Any]:
+        return self.model_dump(exclude_none=True)
+
+
+class Submission(Strict):
+    answers: Annotated[dict[Annotated[str, Field(max_length=64)], float | bool],
+                       Field(max_length=50)] = {}
+    design: Annotated[dict[ParameterPath, float], Field(max_length=10)] = {}

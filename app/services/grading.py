@@ -1,0 +1,88 @@
+"""Grading use case: resolve the assignment, grade off the event loop, store the attempt.
+
+Idempotency works as for simulations, scoped to the token: a replayed key with the same body
+returns the stored result; with another body it raises ``IdempotencyMismatch``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from sqlalchemy.exc import IntegrityError
+from sqlalchemy.orm import Session
+from starlette.concurrency import run_in_threadpool
+
+from app.core.config import Settings
+from app.grading import Assignment, Submission, grade
+from app.services.runner import get_runner
+from app.services.simulations import IdempotencyMismatch, canonical_hash
+from app.store import repo
+from app.store.models import GradeAttempt
+
+ENDPOINT_GRADE = "POST /api/v1/grade"
+
+
+@dataclass(frozen=True)
+class GradedAttempt:
+    attempt_id: int
+    body: dict[str, Any]
+    replayed: bool
+
+
+def _body(attempt: GradeAttempt) -> dict[str, Any]:
+    return {"attempt_id": attempt.id, **attempt.result}
+
+
+def _replay(db: Session, scope: str, key: str, request_hash: str) -> GradeAttempt | None:
+    row = repo.find_idempotency_key(db, scope, key)
+    if row is None:
+        return None
+    if row.endpoint != ENDPOINT_GRADE or row.request_hash != request_hash:
+        raise IdempotencyMismatch(
+            "this Idempotency-Key was already used with a different request; use a new key")
+    return repo.get_grade_attempt(db, row.attempt_id) if row.attempt_id is not None else None
+
+
+def _store(db: Session, *, scope: str, key: str | None, request_hash: str,
+           fields: dict[str, Any]) -> tuple[GradeAttempt, bool]:
+    attempt = repo.add_grade_attempt(db, **fields)
+    if key is not None:
+        repo.add_idempotency_key(db, scope=scope, key=key, endpoint=ENDPOINT_GRADE,
+                                 request_hash=request_hash, attempt_id=attempt.id)
+    try:
+        db.commit()
+    except IntegrityError:
+        db.rollback()
+        if key is None:
+            raise
+        existing = _replay(db, scope, key, request_hash)
+        if existing is None:
+            raise
+        return existing, True
+    return attempt, False
+
+
+async def grade_submission(
+    db: Session, *, settings: Settings, assignment: Assignment, submission: Submission,
+    course_id: int | None, token_id: int | None, owner_id: int | None = None,
+    student_id: str | None = None, inline: bool, idempotency_key: str | None = None,
+    request_payload: dict[str, Any],
+) -> GradedAttempt:
+    scope = f"token:{token_id}" if token_id is not None else f"owner:{owner_id}"
+    request_hash = canonical_hash(request_payload)
+    if idempotency_key is not None:
+        first = await run_in_threadpool(_replay, db, scope, idempotency_key, request_hash)
+        if first is not None:
+            return GradedAttempt(first.id, _body(first), replayed=True)
+    runner = get_runner(settings.sim_workers, settings.sim_queue_limit, settings.sim_timeout_s)
+    result = (await runner.call(grade, assignment, submission)).to_dict()
+    fields = {
+        "course_id": course_id, "token_id": token_id, "owner_id": owner_id,
+        "assignment_id": assignment.id, "student_id": student_id,
+        "assignment": assignment.public() if inline else None,
+        "submission": submission.model_dump(), "score": result["score"], "result": result,
+    }
+    attempt, replayed = await run_in_threadpool(
+        _store, db, scope=scope, key=idempotency_key, request_hash=request_hash, fields=fields)
+    return GradedAttempt(attempt.id, _body(attempt), replayed=replayed)
