@@ -1,11 +1,48 @@
-"""app.lti — see app/main.py for how domain packages are installed."""
+"""LTI 1.3 tool: OIDC login, launch, JWKS, Deep Linking, AGS, NRPS, Dynamic Registration.
+
+``install(app)`` mounts ``/lti/*`` and ``/.well-known/jwks.json``, the cookieless launch-token
+middleware and the AGS outbox worker (started on the first request of each process).
+"""
 
 from __future__ import annotations
 
-from fastapi import APIRouter, FastAPI
+from fastapi import FastAPI
+from fastapi.responses import Response
 
-router = APIRouter()
+from app.lti.runtime import build_runtime
 
 
 def install(app: FastAPI) -> None:
-    app.include_router(router)
+    from app.lti import (
+        routes_config,
+        routes_deep_link,
+        routes_instructor,
+        routes_launch,
+        routes_learner,
+        routes_registration,
+    )
+    from app.lti.outbox import OutboxStarterMiddleware
+    from app.lti.session import LAUNCH_TOKEN_JS, LaunchTokenMiddleware, LaunchTokens
+    from app.lti.static_assets import AUTOSUBMIT_JS, LTI_CSS, PLATFORM_STORAGE_JS
+
+    runtime = build_runtime(app)
+    for module in (routes_launch, routes_deep_link, routes_learner, routes_instructor,
+                   routes_registration, routes_config):
+        app.include_router(module.router)
+
+    assets = {"launch-token.js": (LAUNCH_TOKEN_JS, "text/javascript"),
+              "platform-storage.js": (PLATFORM_STORAGE_JS, "text/javascript"),
+              "autosubmit.js": (AUTOSUBMIT_JS, "text/javascript"),
+              "lti.css": (LTI_CSS, "text/css")}
+
+    @app.get("/lti/static/{name}", include_in_schema=False)
+    async def lti_static(name: str) -> Response:
+        if name not in assets:
+            return Response("not found", status_code=404, media_type="text/plain")
+        body, media_type = assets[name]
+        return Response(body, media_type=media_type,
+                        headers={"Cache-Control": "public, max-age=3600"})
+
+    tokens = LaunchTokens(str(runtime.settings.secret_key), runtime.lti.launch_token_ttl_s)
+    app.add_middleware(LaunchTokenMiddleware, tokens=tokens)
+    app.add_middleware(OutboxStarterMiddleware, runtime=runtime)

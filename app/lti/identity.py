@@ -1,0 +1,120 @@
+"""From validated launch claims to our records: the LTI owner and course, the resource link
+(assignment, line item, NRPS URL, policy) and the launch session."""
+
+from __future__ import annotations
+
+from datetime import UTC, datetime
+from typing import Any
+
+from sqlalchemy import select
+from sqlalchemy.orm import Session
+
+from app.lti.models import LtiLink
+from app.lti.session import LaunchSession
+from app.store import repo
+from app.store.base import utcnow
+
+CLAIM = "https://purl.imsglobal.org/spec/lti/claim/"
+AGS_CLAIM = "https://purl.imsglobal.org/spec/lti-ags/claim/endpoint"
+NRPS_CLAIM = "https://purl.imsglobal.org/spec/lti-nrps/claim/namesroleservice"
+LIS = "http://purl.imsglobal.org/vocab/lis/v2/"
+# Roles that get the instructor dashboard (context roles, and the institution/system admins).
+STAFF_ROLES = {
+    LIS + "membership#Instructor", LIS + "membership#ContentDeveloper",
+    LIS + "membership#Administrator", LIS + "membership#Mentor",
+    LIS + "membership/Instructor#TeachingAssistant",
+    LIS + "institution/person#Administrator", LIS + "system/person#Administrator",
+    LIS + "institution/person#Instructor",
+    # short forms some platforms send (LTI core allows the simple names for context roles)
+    "Instructor", "ContentDeveloper", "Administrator", "TeachingAssistant",
+}
+POLICIES = ("best", "last")
+ASSIGNMENT_PARAM = "shiplab_assignment"
+
+
+def is_instructor(roles: list[str]) -> bool:
+    return any(role in STAFF_ROLES for role in roles)
+
+
+def _parse_due(value: Any) -> datetime | None:
+    if not value or not isinstance(value, str) or value.startswith("$"):
+        return None  # unresolved substitution variable: the LMS has no due date
+    try:
+        parsed = datetime.fromisoformat(value.replace("Z", "+00:00"))
+    except ValueError:
+        return None
+    return parsed if parsed.tzinfo else parsed.replace(tzinfo=UTC)
+
+
+def _int_or_none(value: Any) -> int | None:
+    try:
+        number = int(str(value))
+    except (TypeError, ValueError):
+        return None
+    return number if number > 0 else None
+
+
+def upsert_link(db: Session, platform_id: int, course_id: int | None,
+                claims: dict[str, Any]) -> LtiLink | None:
+    resource = claims.get(CLAIM + "resource_link") or {}
+    if not resource.get("id"):
+        return None
+    deployment_id = claims[CLAIM + "deployment_id"]
+    context = claims.get(CLAIM + "context") or {}
+    custom = claims.get(CLAIM + "custom") or {}
+    ags = claims.get(AGS_CLAIM) or {}
+    nrps = claims.get(NRPS_CLAIM) or {}
+    link = db.scalar(select(LtiLink).where(
+        LtiLink.platform_id == platform_id, LtiLink.deployment_id == deployment_id,
+        LtiLink.resource_link_id == resource["id"]))
+    if link is None:
+        link = LtiLink(platform_id=platform_id, deployment_id=deployment_id,
+                       resource_link_id=resource["id"], context_id=context.get("id", ""),
+                       policy="best", score_maximum=100.0, ags_scopes=[])
+        db.add(link)
+    link.course_id = course_id
+    link.title = resource.get("title") or link.title
+    assignment = custom.get(ASSIGNMENT_PARAM)
+    if assignment:
+        link.assignment_id = str(assignment)
+    policy = custom.get("shiplab_policy")
+    if policy in POLICIES:
+        link.policy = policy
+    if "shiplab_max_attempts" in custom:
+        link.max_attempts = _int_or_none(custom.get("shiplab_max_attempts"))
+    due = _parse_due(custom.get("shiplab_due_at") or custom.get("due_at"))
+    if due is not None:
+        link.due_at = due
+    maximum = custom.get("shiplab_score_maximum")
+    if maximum:
+        try:
+            link.score_maximum = max(1.0, float(maximum))
+        except ValueError:
+            pass
+    if ags:
+        link.lineitem_url = ags.get("lineitem") or link.lineitem_url
+        link.lineitems_url = ags.get("lineitems") or link.lineitems_url
+        link.ags_scopes = list(ags.get("scope") or [])
+    if nrps.get("context_memberships_url"):
+        link.nrps_url = nrps["context_memberships_url"]
+    link.updated_at = utcnow()
+    db.commit()
+    return link
+
+
+def open_session(db: Session, platform_id: int, claims: dict[str, Any],
+                 launch_id: str) -> LaunchSession:
+    roles = list(claims.get(CLAIM + "roles") or [])
+    context = claims.get(CLAIM + "context") or {}
+    name = claims.get("name") or " ".join(
+        p for p in (claims.get("given_name"), claims.get("family_name")) if p) or None
+    owner, course = repo.get_or_create_lti_owner(
+        db, issuer=claims["iss"], deployment_id=claims[CLAIM + "deployment_id"],
+        context_id=context.get("id"), user_id=claims["sub"], name=name,
+        email=claims.get("email"), roles=roles,
+        context_title=context.get("title") or context.get("label"))
+    link = upsert_link(db, platform_id, course.id, claims)
+    return LaunchSession(owner_id=owner.id, course_id=course.id,
+                         role="instructor" if is_instructor(roles) else "learner",
+                         platform_id=platform_id, link_id=link.id if link else None,
+                         launch_id=launch_id)

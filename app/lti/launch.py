@@ -1,0 +1,393 @@
+"""OIDC login and message launch: pylti1p3 plus the checks it lacks.
+
+Hardening beyond pylti1p3 (see docs/lms/*.md, "Security"):
+
+- the state is a database row created at login; it holds the nonce, expires after
+  ``state_ttl_s`` and is consumed atomically at launch, so a nonce (and a state) is accepted once;
+- each accepted id_token's hash is kept until it expires: the same id_token is refused twice;
+- the state is bound to the browser: by pylti1p3's state cookie, or — where the platform offers
+  LTI platform storage and third-party cookies are blocked — by a random binding secret stored in
+  the platform's frame (``lti.put_data``) and read back after the launch (``lti.get_data``);
+- the signature is checked with an explicit algorithm list (no ``none``), the audience against
+  the client id, ``exp``/``iat`` with a small leeway, required claims present;
+- unknown deployment ids follow ``SHIPLAB_LTI_UNKNOWN_DEPLOYMENT`` (reject by default);
+- ``target_link_uri`` (login and id_token) must point at ``SHIPLAB_BASE_URL``.
+
+Everything in this module is synchronous and runs in a worker thread.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import secrets
+from dataclasses import dataclass
+from datetime import UTC, datetime, timedelta
+from typing import Any
+from urllib.parse import parse_qs, urlencode, urlparse
+
+import jwt
+from pylti1p3.exception import LtiException, OIDCException
+from pylti1p3.message_launch import MessageLaunch
+from pylti1p3.oidc_login import OIDCLogin
+from sqlalchemy import update
+from sqlalchemy.exc import IntegrityError
+from sqlalchemy.orm import Session
+
+from app.lti.adapter import CookieJar, DbToolConf, LtiRedirect, LtiRequest, StoreSessionService
+from app.lti.models import LtiLoginState, LtiUsedToken
+from app.lti.platforms import PlatformInfo, add_deployment, cached_platforms
+from app.lti.runtime import LtiRuntime
+from app.lti.storage import KvLaunchDataStorage
+from app.store.base import utcnow
+
+CLAIM = "https://purl.imsglobal.org/spec/lti/claim/"
+MESSAGE_TYPE = CLAIM + "message_type"
+DEPLOYMENT_ID = CLAIM + "deployment_id"
+TARGET_LINK_URI = CLAIM + "target_link_uri"
+ALLOWED_ALGS = ("RS256", "RS384", "RS512")
+SUPPORTED_MESSAGES = ("LtiResourceLinkRequest", "LtiDeepLinkingRequest")
+REQUIRED_CLAIMS = ("iss", "aud", "sub", "exp", "iat", "nonce", DEPLOYMENT_ID, MESSAGE_TYPE,
+                   CLAIM + "version", CLAIM + "roles")
+LOGIN_PARAMS = ("iss", "login_hint", "target_link_uri", "lti_message_hint", "lti_deployment_id",
+                "client_id", "lti_storage_target")
+LAUNCH_DATA_TTL_S = 8 * 3600
+
+
+class LaunchRefused(Exception):
+    """A login or launch we refuse; ``status`` is the 4xx to answer with."""
+
+    def __init__(self, message: str, status: int = 400, *, new_window_url: str | None = None):
+        super().__init__(message)
+        self.message = message
+        self.status = status
+        self.new_window_url = new_window_url
+
+
+def sha256(value: str) -> str:
+    return hashlib.sha256(value.encode()).hexdigest()
+
+
+def _aware(value: datetime) -> datetime:
+    return value if value.tzinfo else value.replace(tzinfo=UTC)
+
+
+def check_target_link_uri(uri: str, base_url: str) -> None:
+    """``uri`` must be on the tool's own origin, under its base path."""
+    target, base = urlparse(uri), urlparse(base_url)
+    same_origin = (target.scheme, target.hostname, target.port) == (
+        base.scheme, base.hostname, base.port)
+    base_path = base.path.rstrip("/") + "/"
+    if not same_origin or target.username or target.password or not (
+            target.path + "/").startswith(base_path):
+        raise LaunchRefused(f"target_link_uri {uri!r} is not a URL of this tool ({base_url})")
+
+
+# ---- login ---------------------------------------------------------------------------------
+
+
+class ShipLabOIDCLogin(OIDCLogin[LtiRequest, DbToolConf, StoreSessionService, CookieJar,
+                                 Any]):
+    def get_redirect(self, url: str) -> LtiRedirect:
+        return LtiRedirect(url, self._cookie_service)
+
+    def get_response(self, html: str) -> Any:
+        return html
+
+
+@dataclass
+class LoginResult:
+    auth_url: str
+    state: str
+    cookies: CookieJar
+    storage_target: str | None = None
+    binding: str | None = None
+    check_cookies_html: str | None = None
+
+
+def login(rt: LtiRuntime, req: LtiRequest, base_url: str, *, framed: bool) -> LoginResult:
+    params = req.params
+    for name in ("iss", "login_hint", "target_link_uri"):
+        if not params.get(name):
+            raise LaunchRefused(f"login initiation without {name}")
+    check_target_link_uri(params["target_link_uri"], base_url)
+    with rt.factory() as db:
+        platforms = cached_platforms(db, rt.lti.platform_cache_s)
+    conf = DbToolConf(platforms, rt.keys.ring())
+    platform = conf.platform_for(params["iss"], params.get("client_id") or None)
+    if platform is None:
+        raise LaunchRefused("unknown platform: this issuer/client id is not registered "
+                            "(shiplab platforms add …)", 403)
+    deployment = params.get("lti_deployment_id")
+    if deployment and deployment not in platform.deployment_ids and \
+            rt.lti.unknown_deployment == "reject":
+        raise LaunchRefused(f"unknown deployment id {deployment!r} for this platform", 403)
+    storage = KvLaunchDataStorage(rt.kv)
+    cookies = CookieJar(req)
+    oidc = ShipLabOIDCLogin(req, conf, StoreSessionService(req, storage), cookies,
+                            launch_data_storage=storage)
+    storage_target = params.get("lti_storage_target") or None
+    new_window = bool(params.get("lti1p3_new_window"))
+    if framed and not storage_target and not new_window:
+        # pylti1p3's check: if the iframe cannot keep cookies, offer "open in a new window".
+        oidc.enable_check_cookies(
+            main_msg="Your browser blocks cookies in this embedded frame.",
+            click_msg="Open ShipLab in a new window.", loading_msg="Loading ShipLab…")
+        return LoginResult(auth_url="", state="", cookies=cookies,
+                           check_cookies_html=oidc.redirect(f"{base_url}/lti/launch"))
+    try:
+        redirect = oidc.get_redirect_object(f"{base_url}/lti/launch")
+    except OIDCException as exc:
+        raise LaunchRefused(str(exc)) from exc
+    auth_url = redirect.get_redirect_url()
+    query = parse_qs(urlparse(auth_url).query)
+    state, nonce = query["state"][0], query["nonce"][0]
+    binding = secrets.token_urlsafe(32) if storage_target else None
+    with rt.factory() as db:
+        db.add(LtiLoginState(
+            state=state, nonce=nonce, platform_id=platform.id,
+            login_params={k: params[k] for k in LOGIN_PARAMS if params.get(k)},
+            storage_target=storage_target, binding_hash=sha256(binding) if binding else None,
+            expires_at=utcnow() + timedelta(seconds=rt.lti.state_ttl_s)))
+        db.commit()
+    return LoginResult(auth_url, state, cookies, storage_target, binding)
+
+
+def new_window_url(base_url: str, login_params: dict[str, Any]) -> str:
+    params = {k: v for k, v in login_params.items() if k != "lti_storage_target"}
+    params["lti1p3_new_window"] = "1"
+    return f"{base_url}/lti/login?{urlencode(params)}"
+
+
+# ---- launch --------------------------------------------------------------------------------
+
+
+class ShipLabMessageLaunch(MessageLaunch[LtiRequest, DbToolConf, StoreSessionService,
+                                         CookieJar]):
+    rt: LtiRuntime
+    base_url: str
+    state_row: LtiLoginState
+    platform: PlatformInfo
+    needs_storage_binding: bool = False
+
+    def _get_request_param(self, key: str) -> str:
+        return self._request.get_param(key)
+
+    # pylti1p3 order is state, format, nonce, registration, signature, deployment, message; the
+    # nonce is consumed last here, once everything else holds, so junk cannot burn a state.
+    def validate(self) -> ShipLabMessageLaunch:
+        if self._restored:
+            raise LtiException("Can't validate restored launch")
+        self._validated = True
+        try:
+            self.validate_state()
+            self.validate_jwt_format()
+            self.validate_registration()
+            self.validate_jwt_signature()
+            self.validate_deployment()
+            self.validate_required_claims()
+            self.validate_message()
+            self.validate_target_link_uri()
+            self.validate_nonce()
+            self.validate_token_unused()
+            self.save_launch_data()
+        except Exception:
+            self._validated = False
+            raise
+        return self
+
+    def validate_state(self) -> ShipLabMessageLaunch:
+        state = self._get_request_param("state")
+        if not state:
+            raise LaunchRefused("launch without state (it must follow the OIDC login step)")
+        with self.rt.factory() as db:
+            row = db.get(LtiLoginState, state)
+            if row is not None:
+                db.expunge(row)
+        if row is None:
+            raise LaunchRefused("State not found: this launch did not start with a login here")
+        if row.used_at is not None:
+            raise LaunchRefused("this login state was already used (replayed launch)")
+        if _aware(row.expires_at) <= utcnow():
+            raise LaunchRefused("the login state expired; launch again from the course")
+        self.state_row = row
+        if self._cookie_service.get_cookie(state) == state:
+            return self
+        if row.storage_target and row.binding_hash:
+            self.needs_storage_binding = True  # proven after the launch via lti.get_data
+            return self
+        raise LaunchRefused(
+            "State not found in this browser (its cookie was blocked in the LMS frame)",
+            new_window_url=new_window_url(self.base_url, row.login_params))
+
+    def validate_registration(self) -> ShipLabMessageLaunch:
+        super().validate_registration()
+        platform = self._tool_config.platform_for(self.get_iss(), self.get_client_id())
+        if platform is None or platform.id != self.state_row.platform_id:
+            raise LaunchRefused("the id_token's issuer/audience does not match the login", 401)
+        self.platform = platform
+        return self
+
+    def validate_jwt_signature(self) -> ShipLabMessageLaunch:
+        header = self._jwt.get("header", {})
+        alg = header.get("alg")
+        if alg not in ALLOWED_ALGS:
+            raise LaunchRefused(f"id_token algorithm {alg!r} is not accepted", 401)
+        public_key, key_alg = self.get_public_key()
+        try:
+            jwt.decode(self._get_id_token(), public_key, algorithms=[key_alg],
+                       audience=self.platform.client_id, issuer=self.platform.issuer,
+                       leeway=self.rt.lti.leeway_s,
+                       options={"require": ["exp", "iat", "iss", "aud", "sub"]})
+        except jwt.InvalidTokenError as exc:
+            raise LaunchRefused(f"id_token rejected: {exc}", 401) from exc
+        body = self._get_jwt_body()
+        aud = body.get("aud")
+        if isinstance(aud, list) and len(aud) > 1 and body.get("azp") != self.platform.client_id:
+            raise LaunchRefused("id_token with several audiences needs azp = our client id", 401)
+        return self
+
+    def validate_deployment(self) -> ShipLabMessageLaunch:
+        deployment_id = self._get_jwt_body().get(DEPLOYMENT_ID)
+        if not deployment_id:
+            raise LaunchRefused("missing deployment_id claim")
+        if deployment_id in self.platform.deployment_ids:
+            return self
+        if self.rt.lti.unknown_deployment == "accept":
+            with self.rt.factory() as db:
+                add_deployment(db, self.platform.id, deployment_id)
+            return self
+        raise LaunchRefused(f"unknown deployment id {deployment_id!r}", 403)
+
+    def validate_required_claims(self) -> ShipLabMessageLaunch:
+        body = self._get_jwt_body()
+        missing = [c.rsplit("/", 1)[-1] for c in REQUIRED_CLAIMS if body.get(c) in (None, "")]
+        if missing:
+            raise LaunchRefused(f"id_token is missing required claims: {', '.join(missing)}")
+        if body.get(MESSAGE_TYPE) not in SUPPORTED_MESSAGES:
+            raise LaunchRefused(f"message type {body.get(MESSAGE_TYPE)!r} is not supported")
+        if body.get(MESSAGE_TYPE) == "LtiResourceLinkRequest" and not body.get(TARGET_LINK_URI):
+            raise LaunchRefused("id_token is missing required claims: target_link_uri")
+        return self
+
+    def validate_message(self) -> ShipLabMessageLaunch:
+        try:
+            return super().validate_message()  # type: ignore[return-value]
+        except LtiException as exc:
+            raise LaunchRefused(f"invalid LTI message: {exc}") from exc
+
+    def validate_target_link_uri(self) -> ShipLabMessageLaunch:
+        target = self._get_jwt_body().get(TARGET_LINK_URI)
+        if target:
+            check_target_link_uri(target, self.base_url)
+        return self
+
+    def validate_nonce(self) -> ShipLabMessageLaunch:
+        nonce = self._get_jwt_body().get("nonce")
+        if not nonce or not secrets.compare_digest(str(nonce), self.state_row.nonce):
+            raise LaunchRefused("nonce does not match the login (replayed or forged id_token)",
+                                401)
+        with self.rt.factory() as db:
+            consumed = db.execute(
+                update(LtiLoginState)
+                .where(LtiLoginState.state == self.state_row.state,
+                       LtiLoginState.used_at.is_(None))
+                .values(used_at=utcnow(), launch_id=self._launch_id))
+            db.commit()
+        if consumed.rowcount != 1:
+            raise LaunchRefused("this nonce was already used (replayed launch)", 401)
+        return self
+
+    def validate_token_unused(self) -> ShipLabMessageLaunch:
+        exp = int(self._get_jwt_body().get("exp", 0))
+        row = LtiUsedToken(token_hash=sha256(self._get_id_token()),
+                           expires_at=datetime.fromtimestamp(exp + self.rt.lti.leeway_s, UTC))
+        with self.rt.factory() as db:
+            db.add(row)
+            try:
+                db.commit()
+            except IntegrityError as exc:
+                raise LaunchRefused("this id_token was already used (replayed launch)",
+                                    401) from exc
+        return self
+
+    def validate_registration_restored(self) -> None:
+        MessageLaunch.validate_registration(self)
+        platform = self._tool_config.platform_for(self.get_iss(), self.get_client_id())
+        if platform is None:
+            raise LaunchRefused("the platform of this launch is no longer registered", 403)
+        self.platform = platform
+
+    def save_launch_data(self) -> ShipLabMessageLaunch:
+        self._session_service.save_launch_data(self._launch_id, dict(self._jwt["body"]))
+        return self
+
+
+def make_launch(rt: LtiRuntime, req: LtiRequest, base_url: str,
+                platforms: list[PlatformInfo] | None = None) -> ShipLabMessageLaunch:
+    if platforms is None:
+        with rt.factory() as db:
+            platforms = cached_platforms(db, rt.lti.platform_cache_s)
+    conf = DbToolConf(platforms, rt.keys.ring())
+    storage = KvLaunchDataStorage(rt.kv)
+    session = StoreSessionService(req, storage)
+    session.set_launch_data_lifetime(LAUNCH_DATA_TTL_S)
+    launch = ShipLabMessageLaunch(req, conf, session_service=session,
+                                  cookie_service=CookieJar(req), launch_data_storage=storage)
+    launch.rt, launch.base_url = rt, base_url
+    return launch
+
+
+def validate_launch(rt: LtiRuntime, req: LtiRequest, base_url: str) -> ShipLabMessageLaunch:
+    launch = make_launch(rt, req, base_url)
+    try:
+        launch.validate()
+    except LaunchRefused:
+        raise
+    except LtiException as exc:
+        message = str(exc)
+        status = 401 if "public key" in message or "decode" in message else 400
+        raise LaunchRefused(f"launch refused: {message}", status) from exc
+    return launch
+
+
+def restore_launch(rt: LtiRuntime, launch_id: str, base_url: str) -> ShipLabMessageLaunch:
+    """A validated launch back from the store (for Deep Linking, NRPS, AGS line items)."""
+    req = LtiRequest({}, {}, True)
+    launch = make_launch(rt, req, base_url)
+    data = launch.get_session_service().get_launch_data(launch_id)
+    if not data:
+        raise LaunchRefused("this launch has expired; launch again from the course", 401)
+    launch.set_launch_id(launch_id).set_auto_validation(enable=False)
+    launch.set_jwt({"body": data}).set_restored()  # type: ignore[typeddict-item]
+    launch._validated = True  # noqa: SLF001 - restored from our own store, already validated
+    launch.validate_registration_restored()
+    return launch
+
+
+def confirm_storage_binding(rt: LtiRuntime, state: str, binding: str) -> str:
+    """Second half of a platform-storage launch: the binding read back from the platform's
+    storage proves this browser started the login. Returns the launch id (once)."""
+    with rt.factory() as db:
+        row = db.get(LtiLoginState, state)
+        if row is None or row.launch_id is None or row.binding_hash is None:
+            raise LaunchRefused("State not found: nothing to confirm for this launch")
+        if _aware(row.expires_at) <= utcnow():
+            raise LaunchRefused("the login state expired; launch again from the course")
+        if not secrets.compare_digest(row.binding_hash, sha256(binding)):
+            raise LaunchRefused("state mismatch: this browser did not start the login", 401)
+        done = db.execute(update(LtiLoginState).where(
+            LtiLoginState.state == state, LtiLoginState.binding_hash == row.binding_hash)
+            .values(binding_hash=None))
+        db.commit()
+        if done.rowcount != 1:
+            raise LaunchRefused("this launch was already confirmed", 401)
+        return row.launch_id
+
+
+def purge_expired(db: Session) -> None:
+    from sqlalchemy import delete
+
+    now = utcnow()
+    db.execute(delete(LtiLoginState).where(LtiLoginState.expires_at < now - timedelta(hours=1)))
+    db.execute(delete(LtiUsedToken).where(LtiUsedToken.expires_at < now))
+    db.commit()

@@ -1,0 +1,162 @@
+"""Registered platforms and deployments: the only module that queries those tables.
+
+Reads go through a short in-process cache (``SHIPLAB_LTI_PLATFORM_CACHE_S``, default 2 s) so a
+platform added with ``shiplab platforms add`` is seen by a running server within seconds.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from dataclasses import dataclass
+from urllib.parse import urlparse
+
+from sqlalchemy import delete, select
+from sqlalchemy.orm import Session
+
+from app.lti.models import LtiDeployment, LtiPlatform
+
+
+@dataclass(frozen=True)
+class PlatformInfo:
+    id: int
+    issuer: str
+    client_id: str
+    name: str | None
+    auth_login_url: str
+    auth_token_url: str
+    auth_audience: str | None
+    key_set_url: str
+    deployment_ids: tuple[str, ...]
+
+    @property
+    def origin(self) -> str:
+        parsed = urlparse(self.issuer)
+        return f"{parsed.scheme}://{parsed.netloc}"
+
+
+class PlatformError(ValueError):
+    pass
+
+
+def _check_url(name: str, value: str) -> str:
+    parsed = urlparse(value)
+    if parsed.scheme not in ("http", "https") or not parsed.netloc:
+        raise PlatformError(f"{name} must be an absolute http(s) URL, got {value!r}")
+    return value
+
+
+def _info(db: Session, row: LtiPlatform) -> PlatformInfo:
+    deployments = tuple(db.scalars(select(LtiDeployment.deployment_id).where(
+        LtiDeployment.platform_id == row.id).order_by(LtiDeployment.id)))
+    return PlatformInfo(row.id, row.issuer, row.client_id, row.name, row.auth_login_url,
+                        row.auth_token_url, row.auth_audience, row.key_set_url, deployments)
+
+
+def list_platforms(db: Session) -> list[PlatformInfo]:
+    return [_info(db, row) for row in db.scalars(select(LtiPlatform).order_by(LtiPlatform.id))]
+
+
+def add_platform(db: Session, *, issuer: str, client_id: str, deployment_ids: list[str],
+                 auth_login_url: str, auth_token_url: str, key_set_url: str,
+                 name: str | None = None, auth_audience: str | None = None) -> PlatformInfo:
+    """Add a platform, or add deployments to an existing (issuer, client id)."""
+    _check_url("issuer", issuer)
+    for label, url in (("auth-login-url", auth_login_url), ("auth-token-url", auth_token_url),
+                       ("key-set-url", key_set_url)):
+        _check_url(label, url)
+    if not client_id.strip():
+        raise PlatformError("client id must not be empty")
+    row = db.scalar(select(LtiPlatform).where(LtiPlatform.issuer == issuer,
+                                              LtiPlatform.client_id == client_id))
+    if row is None:
+        row = LtiPlatform(issuer=issuer, client_id=client_id, name=name,
+                          auth_login_url=auth_login_url, auth_token_url=auth_token_url,
+                          auth_audience=auth_audience, key_set_url=key_set_url)
+        db.add(row)
+        db.flush()
+    else:
+        row.auth_login_url, row.auth_token_url = auth_login_url, auth_token_url
+        row.key_set_url, row.auth_audience = key_set_url, auth_audience
+        row.name = name or row.name
+    known = set(db.scalars(select(LtiDeployment.deployment_id).where(
+        LtiDeployment.platform_id == row.id)))
+    for deployment_id in deployment_ids:
+        if deployment_id and deployment_id not in known:
+            db.add(LtiDeployment(platform_id=row.id, deployment_id=deployment_id))
+            known.add(deployment_id)
+    db.commit()
+    invalidate_cache()
+    return _info(db, row)
+
+
+def add_deployment(db: Session, platform_id: int, deployment_id: str) -> None:
+    exists = db.scalar(select(LtiDeployment).where(LtiDeployment.platform_id == platform_id,
+                                                  LtiDeployment.deployment_id == deployment_id))
+    if exists is None:
+        db.add(LtiDeployment(platform_id=platform_id, deployment_id=deployment_id))
+        db.commit()
+    invalidate_cache()
+
+
+def remove_platform(db: Session, *, platform_id: int | None = None, issuer: str | None = None,
+                    client_id: str | None = None, deployment_id: str | None = None) -> int:
+    """Remove platforms (or only one deployment of them); returns the number of rows removed."""
+    query = select(LtiPlatform)
+    if platform_id is not None:
+        query = query.where(LtiPlatform.id == platform_id)
+    if issuer is not None:
+        query = query.where(LtiPlatform.issuer == issuer)
+    if client_id is not None:
+        query = query.where(LtiPlatform.client_id == client_id)
+    rows = list(db.scalars(query))
+    removed = 0
+    for row in rows:
+        if deployment_id is not None:
+            result = db.execute(delete(LtiDeployment).where(
+                LtiDeployment.platform_id == row.id, LtiDeployment.deployment_id == deployment_id))
+            removed += int(result.rowcount or 0)
+        else:
+            db.execute(delete(LtiDeployment).where(LtiDeployment.platform_id == row.id))
+            db.delete(row)
+            removed += 1
+    db.commit()
+    invalidate_cache()
+    return removed
+
+
+# ---- cached lookups for the request path ---------------------------------------------------
+
+_cache_lock = threading.Lock()
+_cache: dict[str, tuple[float, list[PlatformInfo]]] = {}
+
+
+def invalidate_cache() -> None:
+    with _cache_lock:
+        _cache.clear()
+
+
+def cached_platforms(db: Session, ttl_s: float) -> list[PlatformInfo]:
+    key = str(db.get_bind().url)
+    now = time.monotonic()
+    with _cache_lock:
+        hit = _cache.get(key)
+        if hit is not None and now - hit[0] < ttl_s:
+            return hit[1]
+    platforms = list_platforms(db)
+    with _cache_lock:
+        _cache[key] = (now, platforms)
+    return platforms
+
+
+def find_platform(platforms: list[PlatformInfo], issuer: str,
+                  client_id: str | None) -> PlatformInfo | None:
+    candidates = [p for p in platforms if p.issuer == issuer]
+    if client_id:
+        candidates = [p for p in candidates if p.client_id == client_id]
+    return candidates[0] if len(candidates) == 1 else None
+
+
+def get_platform(db: Session, platform_id: int) -> PlatformInfo | None:
+    row = db.get(LtiPlatform, platform_id)
+    return _info(db, row) if row is not None else None

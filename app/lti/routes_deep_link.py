@@ -1,0 +1,106 @@
+"""Deep Linking: the instructor picks assignments from the catalogue; the tool answers with
+``ltiResourceLink`` content items (custom parameters + a line item) in a signed JWT."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+from fastapi import APIRouter, Form, HTTPException, Request
+from fastapi.concurrency import run_in_threadpool
+from fastapi.responses import Response
+from pylti1p3.deep_link_resource import DeepLinkResource
+from pylti1p3.lineitem import LineItem
+
+from app.grading import list_assignments
+from app.lti.deps import InstructorLaunch
+from app.lti.identity import ASSIGNMENT_PARAM, POLICIES
+from app.lti.launch import LaunchRefused, restore_launch
+from app.lti.render import refused, render
+from app.lti.runtime import get_runtime
+
+router = APIRouter(tags=["lti"])
+DL_SETTINGS = "https://purl.imsglobal.org/spec/lti-dl/claim/deep_linking_settings"
+
+
+def _settings(request: Request, launch_id: str | None) -> dict:  # type: ignore[type-arg]
+    rt = get_runtime(request)
+    if not launch_id:
+        raise HTTPException(400, "This page needs a Deep Linking launch.")
+    launch = restore_launch(rt, launch_id, rt.base_url(request))
+    settings = launch.get_launch_data().get(DL_SETTINGS)
+    if not settings:
+        raise HTTPException(400, "This launch is not a Deep Linking request.")
+    return settings  # type: ignore[no-any-return]
+
+
+@router.get("/lti/deep-link", include_in_schema=False)
+async def deep_link_picker(request: Request, session: InstructorLaunch) -> Response:
+    try:
+        settings = await run_in_threadpool(_settings, request, session.launch_id)
+    except LaunchRefused as exc:
+        return refused(exc.message, exc.status)
+    return render("deep_link.html", title="Add a ShipLab assignment",
+                  assignments=list_assignments(), settings=settings, policies=POLICIES,
+                  multiple=str(settings.get("accept_multiple", True)).lower() != "false")
+
+
+@router.post("/lti/deep-link", include_in_schema=False)
+async def deep_link_response(
+    request: Request, session: InstructorLaunch,
+    assignment: Annotated[list[str], Form()],
+    policy: Annotated[str, Form()] = "best",
+    max_attempts: Annotated[str, Form()] = "",
+    score_maximum: Annotated[str, Form()] = "100",
+) -> Response:
+    known = {a.id: a for a in list_assignments()}
+    chosen = [known[a] for a in assignment if a in known]
+    errors = []
+    if not chosen or len(chosen) != len(assignment):
+        errors.append("Choose at least one assignment from the list.")
+    if policy not in POLICIES:
+        errors.append("Policy must be best or last.")
+    attempts = max_attempts.strip()
+    if attempts and (not attempts.isdigit() or not 1 <= int(attempts) <= 100):
+        errors.append("Attempt limit must be a whole number from 1 to 100 (or empty).")
+    try:
+        maximum = float(score_maximum)
+        if not 1 <= maximum <= 1000:
+            raise ValueError
+    except ValueError:
+        errors.append("Maximum score must be a number from 1 to 1000.")
+        maximum = 100.0
+    rt = get_runtime(request)
+    base_url = rt.base_url(request)
+
+    def build() -> tuple[str, str, dict]:  # type: ignore[type-arg]
+        launch = restore_launch(rt, session.launch_id or "", base_url)
+        settings = launch.get_launch_data().get(DL_SETTINGS) or {}
+        if not settings.get("accept_multiple", True) and len(chosen) > 1:
+            raise LaunchRefused("The LMS accepts one item here: choose a single assignment.")
+        resources = []
+        for item in chosen:
+            custom = {ASSIGNMENT_PARAM: item.id or "", "shiplab_policy": policy,
+                      "shiplab_score_maximum": f"{maximum:g}",
+                      # LTI substitution: the platform fills in the activity's due date if any.
+                      "due_at": "$ResourceLink.submission.endDateTime"}
+            if attempts:
+                custom["shiplab_max_attempts"] = attempts
+            line_item = (LineItem().set_score_maximum(maximum).set_label(item.title)
+                         .set_resource_id(item.id or "").set_tag("shiplab"))
+            resources.append(DeepLinkResource().set_url(f"{base_url}/lti/launch")
+                             .set_custom_params(custom).set_title(item.title)
+                             .set_lineitem(line_item))
+        deep_link = launch.get_deep_link()
+        return deep_link.get_response_jwt(resources), settings["deep_link_return_url"], settings
+
+    if errors:
+        settings = await run_in_threadpool(_settings, request, session.launch_id)
+        return render("deep_link.html", 422, title="Add a ShipLab assignment",
+                      assignments=list_assignments(), settings=settings, policies=POLICIES,
+                      errors=errors, multiple=True)
+    try:
+        jwt_value, return_url, _ = await run_in_threadpool(build)
+    except LaunchRefused as exc:
+        return refused(exc.message, exc.status)
+    return render("deep_link_return.html", title="Returning to the course",
+                  return_url=return_url, jwt=jwt_value)

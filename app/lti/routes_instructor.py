@@ -1,0 +1,121 @@
+"""Instructor dashboard of a course: every run, the grades per link (with their delivery to the
+gradebook), the NRPS roster, and a CSV export."""
+
+from __future__ import annotations
+
+import csv
+import io
+from typing import Any
+
+from fastapi import APIRouter, Request
+from fastapi.concurrency import run_in_threadpool
+from fastapi.responses import RedirectResponse, Response
+from sqlalchemy import select
+
+from app.deps import DbSession
+from app.lti import outbox
+from app.lti.deps import InstructorLaunch
+from app.lti.models import LtiAttempt, LtiLink, LtiScoreOutbox
+from app.lti.platforms import get_platform
+from app.lti.render import render
+from app.lti.runtime import get_runtime
+from app.lti.services import roster
+from app.store import repo
+from app.store.models import Owner
+
+router = APIRouter(tags=["lti"])
+RUN_LIMIT = 500
+
+
+def _course_data(db: DbSession, session: InstructorLaunch) -> dict[str, Any]:
+    course = repo.get_course(db, session.course_id) if session.course_id else None
+    runs = repo.list_course_runs(db, session.course_id, limit=RUN_LIMIT) if course else []
+    links = list(db.scalars(select(LtiLink).where(LtiLink.course_id == session.course_id)
+                            .order_by(LtiLink.id))) if course else []
+    owners = {o.id: o for o in db.scalars(select(Owner).where(Owner.course_id == session.course_id))}
+    grades = []
+    for link in links:
+        attempts = list(db.scalars(select(LtiAttempt).where(LtiAttempt.link_id == link.id)
+                                   .order_by(LtiAttempt.id)))
+        latest_outbox = {r.owner_id: r for r in db.scalars(
+            select(LtiScoreOutbox).where(LtiScoreOutbox.link_id == link.id)
+            .order_by(LtiScoreOutbox.id))}
+        by_owner: dict[int, list[LtiAttempt]] = {}
+        for a in attempts:
+            by_owner.setdefault(a.owner_id, []).append(a)
+        for owner_id, owner_attempts in by_owner.items():
+            scores = [a.score for a in owner_attempts]
+            kept = max(scores) if link.policy == "best" else scores[-1]
+            grades.append({"link": link, "owner": owners.get(owner_id),
+                           "attempts": len(owner_attempts), "kept": kept,
+                           "outbox": latest_outbox.get(owner_id)})
+    return {"course": course, "runs": runs, "links": links, "owners": owners, "grades": grades}
+
+
+@router.get("/lti/dashboard", include_in_schema=False)
+async def dashboard(request: Request, db: DbSession, session: InstructorLaunch) -> Response:
+    data = _course_data(db, session)
+    members: list[dict[str, Any]] | None = None
+    roster_error = None
+    nrps_url = next((link.nrps_url for link in data["links"] if link.nrps_url), None)
+    if nrps_url is None and session.launch_id:
+        from app.lti.identity import NRPS_CLAIM
+        from app.lti.launch import LaunchRefused, restore_launch
+
+        rt = get_runtime(request)
+        try:
+            claims = (await run_in_threadpool(restore_launch, rt, session.launch_id,
+                                              rt.base_url(request))).get_launch_data()
+            nrps_url = (claims.get(NRPS_CLAIM) or {}).get("context_memberships_url")
+        except LaunchRefused:
+            nrps_url = None
+    if nrps_url:
+        rt = get_runtime(request)
+        platform = get_platform(db, session.platform_id)
+        try:
+            if platform is None:
+                raise RuntimeError("platform no longer registered")
+            members = await run_in_threadpool(roster, rt, platform, nrps_url)
+        except Exception as exc:  # noqa: BLE001 - the dashboard shows the reason instead
+            roster_error = f"The LMS did not return the roster: {type(exc).__name__}: {exc}"
+    else:
+        roster_error = "The LMS did not offer the roster service (NRPS) for this course."
+    return render("dashboard.html", title="Course dashboard", members=members,
+                  roster_error=roster_error, **data)
+
+
+@router.get("/lti/dashboard.csv", include_in_schema=False)
+async def dashboard_csv(db: DbSession, session: InstructorLaunch) -> Response:
+    data = _course_data(db, session)
+    buffer = io.StringIO()
+    writer = csv.writer(buffer)
+    writer.writerow(["kind", "user_id", "name", "email", "item", "attempts_or_run_id",
+                     "score_percent", "gradebook_status", "created_at"])
+    for g in data["grades"]:
+        owner, box = g["owner"], g["outbox"]
+        writer.writerow(["grade", owner.user_id if owner else "", owner.name if owner else "",
+                         owner.email if owner else "", g["link"].title or g["link"].assignment_id,
+                         g["attempts"], f"{g['kept'] * 100:.1f}", box.status if box else "",
+                         ""])
+    for run in data["runs"]:
+        owner = data["owners"].get(run.owner_id)
+        kind = (run.request.get("manoeuvre") or {}).get("kind", "")
+        writer.writerow(["run", owner.user_id if owner else "", owner.name if owner else "",
+                         owner.email if owner else "", kind, run.id, "", "",
+                         run.created_at.isoformat()])
+    return Response(buffer.getvalue(), media_type="text/csv; charset=utf-8", headers={
+        "Content-Disposition": 'attachment; filename="shiplab-course.csv"',
+        "Cache-Control": "no-store"})
+
+
+@router.post("/lti/dashboard/outbox/{row_id}/retry", include_in_schema=False)
+async def retry_score(row_id: int, request: Request, db: DbSession,
+                      session: InstructorLaunch) -> Response:
+    row = db.get(LtiScoreOutbox, row_id)
+    link = db.get(LtiLink, row.link_id) if row else None
+    if row is None or link is None or link.course_id != session.course_id:
+        return render("message.html", 404, title="Not found",
+                      message="No such score in this course.")
+    outbox.retry(db, row_id)
+    outbox.worker_for(get_runtime(request)).wake.set()
+    return RedirectResponse("/lti/dashboard#grades", status_code=303)

@@ -1,0 +1,59 @@
+"""Everything the LTI routes share in one process: settings, keys, database, key-value store."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+
+from fastapi import FastAPI, Request
+from sqlalchemy.orm import Session, sessionmaker
+
+from app.core.config import Settings, get_settings
+from app.lti.config import LtiSettings, get_lti_settings
+from app.lti.keys import KeyStore
+from app.lti.storage import DbKvStore, KvStore, RedisKvStore
+from app.store.db import get_session_factory
+
+
+@dataclass
+class LtiRuntime:
+    settings: Settings
+    lti: LtiSettings
+
+    @cached_property
+    def keys(self) -> KeyStore:
+        return KeyStore(env=self.settings.env, data_dir=Path(self.settings.data_dir),
+                        private_key=self.lti.private_key,
+                        next_private_key=self.lti.next_private_key,
+                        previous_public_key=self.lti.previous_public_key)
+
+    @cached_property
+    def factory(self) -> sessionmaker[Session]:
+        return get_session_factory(str(self.settings.database_url))
+
+    @cached_property
+    def kv(self) -> KvStore:
+        if self.settings.redis_url:
+            return RedisKvStore(self.settings.redis_url)
+        return DbKvStore(self.factory)
+
+    def base_url(self, request: Request | None = None) -> str:
+        """The tool's public URL: ``SHIPLAB_BASE_URL``, or in dev the address being served."""
+        if self.settings.base_url:
+            return self.settings.base_url.rstrip("/")
+        if request is None:
+            raise RuntimeError("SHIPLAB_BASE_URL is not set")
+        return str(request.base_url).rstrip("/")
+
+
+def build_runtime(app: FastAPI) -> LtiRuntime:
+    settings = getattr(app.state, "settings", None) or get_settings()
+    runtime = LtiRuntime(settings=settings, lti=get_lti_settings())
+    runtime.keys  # noqa: B018 - create dev keys / refuse missing prod keys at start-up
+    app.state.lti = runtime
+    return runtime
+
+
+def get_runtime(request: Request) -> LtiRuntime:
+    return request.app.state.lti  # type: ignore[no-any-return]

@@ -1,0 +1,78 @@
+"""Calls from the tool to the platform (AGS, NRPS) through pylti1p3's service connector, signed
+with the tool's current key. Synchronous: call from a worker thread."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import requests
+from pylti1p3.assignments_grades import AssignmentsGradesService
+from pylti1p3.grade import Grade
+from pylti1p3.lineitem import LineItem
+from pylti1p3.names_roles import NamesRolesProvisioningService
+from pylti1p3.service_connector import REQUESTS_USER_AGENT, ServiceConnector
+
+from app.lti.adapter import DbToolConf
+from app.lti.models import LtiLink
+from app.lti.platforms import PlatformInfo
+from app.lti.runtime import LtiRuntime
+
+SCORE_SCOPE = "https://purl.imsglobal.org/spec/lti-ags/scope/score"
+LINEITEM_SCOPE = "https://purl.imsglobal.org/spec/lti-ags/scope/lineitem"
+NRPS_SCOPE = "https://purl.imsglobal.org/spec/lti-nrps/scope/contextmembership.readonly"
+
+
+class _TimeoutSession(requests.Session):
+    def __init__(self, timeout_s: float) -> None:
+        super().__init__()
+        self.timeout_s = timeout_s
+        self.headers["User-Agent"] = REQUESTS_USER_AGENT + " ShipLab"
+
+    def request(self, *args: Any, **kwargs: Any) -> requests.Response:  # type: ignore[override]
+        kwargs.setdefault("timeout", self.timeout_s)
+        return super().request(*args, **kwargs)
+
+
+def connector(rt: LtiRuntime, platform: PlatformInfo) -> ServiceConnector:
+    registration = DbToolConf([platform], rt.keys.ring()).registration(platform)
+    return ServiceConnector(registration, _TimeoutSession(rt.lti.http_timeout_s))
+
+
+def ags_service(rt: LtiRuntime, platform: PlatformInfo, link: LtiLink) -> AssignmentsGradesService:
+    data: dict[str, Any] = {"scope": list(link.ags_scopes or [])}
+    if link.lineitem_url:
+        data["lineitem"] = link.lineitem_url
+    if link.lineitems_url:
+        data["lineitems"] = link.lineitems_url
+    return AssignmentsGradesService(connector(rt, platform), data)  # type: ignore[arg-type]
+
+
+def post_score(rt: LtiRuntime, platform: PlatformInfo, link: LtiLink,
+               payload: dict[str, Any]) -> str | None:
+    """POST one score; returns the line item URL used (created when the link had none)."""
+    service = ags_service(rt, platform, link)
+    grade = Grade()
+    grade.set_score_given(payload["scoreGiven"]).set_score_maximum(payload["scoreMaximum"])
+    grade.set_activity_progress(payload["activityProgress"])
+    grade.set_grading_progress(payload["gradingProgress"])
+    grade.set_timestamp(payload["timestamp"]).set_user_id(payload["userId"])
+    if payload.get("comment"):
+        grade.set_comment(payload["comment"])
+    lineitem = None
+    if not link.lineitem_url:
+        if not link.lineitems_url:
+            raise RuntimeError("the platform sent no AGS line item for this link")
+        lineitem = (LineItem().set_tag("shiplab").set_label(link.title or "ShipLab")
+                    .set_score_maximum(link.score_maximum)
+                    .set_resource_id(link.assignment_id or "shiplab")
+                    .set_resource_link_id(link.resource_link_id))
+        lineitem = service.find_or_create_lineitem(lineitem)
+    service.put_grade(grade, lineitem)
+    return lineitem.get_id() if lineitem is not None else link.lineitem_url
+
+
+def roster(rt: LtiRuntime, platform: PlatformInfo, nrps_url: str) -> list[dict[str, Any]]:
+    service = NamesRolesProvisioningService(
+        connector(rt, platform),
+        {"context_memberships_url": nrps_url, "service_versions": ["2.0"]})  # type: ignore
+    return list(service.get_members())

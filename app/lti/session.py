@@ -1,0 +1,190 @@
+"""Cookieless LTI sessions: a signed, short-lived launch token carried after the launch.
+
+Inside an LMS iframe on another site, the browser may drop every cookie of the tool, so after a
+successful launch the tool does not rely on its session cookie: the 303 after the launch carries
+``?lt=<token>``; the middleware below accepts the token from the query string, an
+``X-ShipLab-Launch`` header or a partitioned cookie and sets ``request.state.owner_id`` (which
+``app.deps.CurrentOwner`` honours) and ``request.state.lti``. To keep the token on the lab's own
+links, forms, fetches and redirects, HTML responses get a small script (``launch-token.js``) and
+same-origin ``Location`` headers get the token appended.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from urllib.parse import parse_qsl, urlencode, urlsplit, urlunsplit
+
+from itsdangerous import BadSignature, URLSafeTimedSerializer
+from starlette.datastructures import MutableHeaders
+from starlette.types import ASGIApp, Message, Receive, Scope, Send
+
+TOKEN_PARAM = "lt"
+TOKEN_HEADER = "x-shiplab-launch"
+TOKEN_COOKIE = "shiplab_lt"
+SALT = "shiplab.lti.launch-token.v1"
+SCRIPT_PATH = "/lti/static/launch-token.js"
+
+
+@dataclass(frozen=True)
+class LaunchSession:
+    owner_id: int
+    course_id: int | None
+    role: str  # "learner" | "instructor"
+    platform_id: int
+    link_id: int | None = None
+    launch_id: str | None = None  # pylti1p3 launch id (restores claims for NRPS / Deep Linking)
+
+    @property
+    def is_instructor(self) -> bool:
+        return self.role == "instructor"
+
+
+class LaunchTokens:
+    def __init__(self, secret_key: str, ttl_s: int) -> None:
+        self._serializer = URLSafeTimedSerializer(secret_key, salt=SALT)
+        self.ttl_s = ttl_s
+
+    def issue(self, session: LaunchSession) -> str:
+        return self._serializer.dumps(asdict(session))
+
+    def read(self, token: str | None) -> LaunchSession | None:
+        if not token:
+            return None
+        try:
+            data = self._serializer.loads(token, max_age=self.ttl_s)
+            return LaunchSession(**data)
+        except (BadSignature, TypeError, ValueError):
+            return None
+
+
+def add_token(url: str, token: str) -> str:
+    parts = urlsplit(url)
+    query = [(k, v) for k, v in parse_qsl(parts.query, keep_blank_values=True) if k != TOKEN_PARAM]
+    query.append((TOKEN_PARAM, token))
+    return urlunsplit(parts._replace(query=urlencode(query)))
+
+
+def _token_from_scope(scope: Scope) -> str | None:
+    for key, value in parse_qsl(scope.get("query_string", b"").decode("latin-1")):
+        if key == TOKEN_PARAM:
+            return value
+    cookie_token = None
+    for name, value in scope.get("headers", []):
+        if name == TOKEN_HEADER.encode():
+            return value.decode("latin-1")
+        if name == b"cookie":
+            for part in value.decode("latin-1").split(";"):
+                key, _, val = part.strip().partition("=")
+                if key == TOKEN_COOKIE:
+                    cookie_token = val
+    return cookie_token
+
+
+class LaunchTokenMiddleware:
+    def __init__(self, app: ASGIApp, tokens: LaunchTokens) -> None:
+        self.app = app
+        self.tokens = tokens
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        token = _token_from_scope(scope)
+        session = self.tokens.read(token)
+        if session is None:
+            await self.app(scope, receive, send)
+            return
+        assert token is not None
+        state = scope.setdefault("state", {})
+        state["owner_id"] = session.owner_id
+        state["lti"] = session
+        state["lti_token"] = token
+        await self.app(scope, receive, _Rewriter(send, token, scope))
+
+
+class _Rewriter:
+    """Keeps the token on same-origin redirects and adds the token script to HTML pages."""
+
+    def __init__(self, send: Send, token: str, scope: Scope) -> None:
+        self.send = send
+        self.token = token
+        self.host = dict(scope.get("headers", [])).get(b"host", b"").decode("latin-1")
+        self.html = False
+        self.start: Message | None = None
+        self.body: list[bytes] = []
+
+    def _same_origin(self, location: str) -> bool:
+        parts = urlsplit(location)
+        return not parts.netloc or parts.netloc == self.host
+
+    async def __call__(self, message: Message) -> None:
+        if message["type"] == "http.response.start":
+            headers = MutableHeaders(scope=message)
+            location = headers.get("location")
+            if location and self._same_origin(location):
+                headers["location"] = add_token(location, self.token)
+            self.html = headers.get("content-type", "").startswith("text/html")
+            if not self.html:
+                await self.send(message)
+            else:
+                self.start = message
+            return
+        if message["type"] == "http.response.body" and self.html:
+            self.body.append(message.get("body", b""))
+            if message.get("more_body"):
+                return
+            body = b"".join(self.body)
+            tag = (f'<script src="{SCRIPT_PATH}" data-lt="{self.token}" defer></script>'
+                   ).encode()
+            index = body.rfind(b"</body>")
+            body = body[:index] + tag + body[index:] if index >= 0 else body + tag
+            assert self.start is not None
+            headers = MutableHeaders(scope=self.start)
+            headers["content-length"] = str(len(body))
+            await self.send(self.start)
+            await self.send({"type": "http.response.body", "body": body})
+            return
+        await self.send(message)
+
+
+LAUNCH_TOKEN_JS = r"""
+// ShipLab LTI: keep the launch token on same-origin links, forms and fetches (no cookies needed).
+(function () {
+  var me = document.currentScript;
+  var token = me && me.getAttribute("data-lt");
+  if (!token) { return; }
+  function withToken(url) {
+    try {
+      var u = new URL(url, window.location.href);
+      if (u.origin !== window.location.origin) { return url; }
+      u.searchParams.set("lt", token);
+      return u.toString();
+    } catch (e) { return url; }
+  }
+  function patch(root) {
+    root.querySelectorAll("a[href]").forEach(function (a) {
+      if (!a.getAttribute("href").startsWith("#")) { a.href = withToken(a.href); }
+    });
+    root.querySelectorAll("form").forEach(function (f) {
+      f.action = withToken(f.action || window.location.href);
+    });
+  }
+  patch(document);
+  new MutationObserver(function () { patch(document); })
+    .observe(document.documentElement, {childList: true, subtree: true});
+  var origFetch = window.fetch;
+  if (origFetch) {
+    window.fetch = function (input, init) {
+      init = init || {};
+      var url = typeof input === "string" ? input : input.url;
+      var u = new URL(url, window.location.href);
+      if (u.origin === window.location.origin) {
+        var headers = new Headers(init.headers || (typeof input !== "string" ? input.headers : {}));
+        headers.set("X-ShipLab-Launch", token);
+        init.headers = headers;
+      }
+      return origFetch.call(this, input, init);
+    };
+  }
+})();
+"""

@@ -1,0 +1,76 @@
+"""Small static assets of the LTI pages, served from code so they ship with the package."""
+
+from __future__ import annotations
+
+PLATFORM_STORAGE_JS = r"""
+// LTI Client Side postMessages (platform storage): keep the OIDC state in the platform's frame
+// instead of a cookie, which a browser blocking third-party cookies would drop.
+(function () {
+  function frameFor(target) {
+    var parent = window.opener || window.parent;
+    if (!target || target === "_parent") { return parent; }
+    try { return parent.frames[target] || parent; } catch (e) { return parent; }
+  }
+  function send(target, origin, subject, payload, timeoutMs) {
+    return new Promise(function (resolve, reject) {
+      var id = "shiplab-" + Math.random().toString(36).slice(2);
+      var timer = setTimeout(function () { cleanup(); reject(new Error("timeout")); }, timeoutMs);
+      function onMessage(event) {
+        var data = event.data || {};
+        if (data.message_id !== id || data.subject !== subject + ".response") { return; }
+        if (origin !== "*" && event.origin !== origin) { return; }
+        cleanup();
+        if (data.error) { reject(new Error(data.error.message || data.error.code || "error")); }
+        else { resolve(data); }
+      }
+      function cleanup() { clearTimeout(timer); window.removeEventListener("message", onMessage); }
+      window.addEventListener("message", onMessage);
+      var message = {subject: subject, message_id: id};
+      for (var k in payload) { message[k] = payload[k]; }
+      frameFor(target).postMessage(message, origin);
+    });
+  }
+  function fallback() {
+    document.getElementById("lti-status").hidden = true;
+    document.getElementById("lti-fallback").hidden = false;
+  }
+  var login = document.getElementById("lti-storage-login");
+  if (login) {
+    var d = login.dataset;
+    send(d.target, d.platformOrigin, "lti.put_data",
+         {key: "shiplab_state_" + d.state, value: d.binding}, 3000)
+      .then(function () { window.location.href = d.authUrl; }, fallback);
+  }
+  var confirm = document.getElementById("lti-confirm");
+  if (confirm) {
+    var c = confirm.dataset;
+    send(c.target, c.platformOrigin, "lti.get_data", {key: "shiplab_state_" + c.state}, 3000)
+      .then(function (data) {
+        confirm.elements.binding.value = data.value || "";
+        confirm.submit();
+      }, fallback);
+  }
+})();
+"""
+
+LTI_CSS = """
+body { font-family: system-ui, sans-serif; margin: 0; color: #1b2733; background: #f6f8fa; }
+.lti-header { background: #0b3d5c; color: #fff; padding: .6rem 1rem; display: flex; gap: 1rem; }
+.lti-header a { color: #fff; }
+.lti-main { padding: 1rem; max-width: 70rem; }
+.lti-error { color: #8a1c1c; font-weight: 600; }
+.lti-ok { color: #1c6b2a; }
+.lti-button { display: inline-block; padding: .45rem .9rem; background: #0b6fa4; color: #fff;
+  border: 0; border-radius: 4px; text-decoration: none; cursor: pointer; font-size: 1rem; }
+table { border-collapse: collapse; margin: .5rem 0 1rem; background: #fff; }
+th, td { border: 1px solid #cfd8e0; padding: .3rem .6rem; text-align: left; vertical-align: top; }
+code { background: #eef2f5; padding: 0 .2rem; word-break: break-all; }
+.field-error { color: #8a1c1c; font-size: .9rem; }
+label { display: block; margin: .5rem 0 .2rem; }
+"""
+
+AUTOSUBMIT_JS = """
+document.querySelectorAll("form[id^=lti-]").forEach(function (f) {
+  if (!f.hidden) { f.submit(); }
+});
+"""
