@@ -1,0 +1,135 @@
+"""``shiplab simulate``: JSON request in (stdin or --input FILE, or --preset), results out.
+
+Without ``--json`` a readable Table 2-style table is printed. Bad input: a clear message on
+stderr and exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from typing import Any
+
+from .errors import InvalidRequest
+from .presets import PAPER_MANOEUVRE, preset_names
+from .simulate import simulate
+
+EXIT_BAD_INPUT = 2
+
+_TABLE_ROWS: tuple[tuple[str, str, float], ...] = (
+    # (metric, label, scale) ; times are shown in s and in min like the paper
+    ("transfer_m", "Transfer (m)", 1.0),
+    ("max_transverse_m", "Maximum transverse (m)", 1.0),
+    ("min_transverse_m", "Minimum transverse (m)", 1.0),
+    ("tactical_diameter_m", "Tactical diameter (m)", 1.0),
+    ("advance_m", "Advance (m)", 1.0),
+    ("tactical_diameter_over_length", "Tactical diameter / L", 1.0),
+    ("steady_turning_radius_m", "Steady turning radius (m)", 1.0),
+    ("time_to_90_deg_s", "Time to 90 deg turn (s)", 1.0),
+    ("time_to_180_deg_s", "Time to 180 deg turn (s)", 1.0),
+    ("time_to_360_deg_s", "Time to 360 deg turn (s)", 1.0),
+)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--input", "-i", metavar="FILE",
+                        help="request JSON file ('-' or omitted: read stdin)")
+    parser.add_argument("--preset", choices=preset_names(),
+                        help="run this ship preset with the paper's manoeuvre (25 kn, -35 deg); "
+                             "with --input, only fills in the ship")
+    parser.add_argument("--json", action="store_true", help="print the full JSON response")
+    parser.add_argument("--no-series", action="store_true",
+                        help="leave the time series out of the JSON")
+
+
+def _load_request(args: argparse.Namespace) -> dict[str, Any]:
+    if args.preset and not args.input:
+        return {"ship": {"preset": args.preset}, "manoeuvre": dict(PAPER_MANOEUVRE),
+                "model": "linear"}
+    if args.input and args.input != "-":
+        with open(args.input, encoding="utf-8") as fh:
+            text = fh.read()
+    else:
+        text = sys.stdin.read()
+    data = json.loads(text)
+    if not isinstance(data, dict):
+        raise InvalidRequest([{"loc": [], "msg": "the request must be a JSON object",
+                               "type": "not_an_object"}])
+    if args.preset:
+        ship = data.setdefault("ship", {})
+        if isinstance(ship, dict):
+            ship.setdefault("preset", args.preset)
+    return data
+
+
+def _fmt(value: Any) -> str:
+    if value is None:
+        return "-"
+    if isinstance(value, float):
+        return f"{value:.3f}" if math.isfinite(value) else str(value)
+    return str(value)
+
+
+def format_table(request: dict[str, Any], response: dict[str, Any]) -> str:
+    man = request.get("manoeuvre", {})
+    metrics = response["metrics"]
+    lines = [f"ShipLab {response['version']} - {man.get('kind', 'turning_circle')}"
+             f" (model {response['model']['name']})"]
+    rows: list[tuple[str, str]] = [
+        ("Ship speed (kn)", _fmt(man.get("speed_kn"))),
+        ("Rudder angle (deg)", _fmt(man.get("rudder_deg"))),
+    ]
+    known = {key for key, _, _ in _TABLE_ROWS}
+    for key, label, scale in _TABLE_ROWS:
+        if key in metrics:
+            value = metrics[key]
+            text = _fmt(None if value is None else value * scale)
+            if key.startswith("time_to") and value is not None:
+                text += f"  ({value / 60.0:.3f} min)"
+            rows.append((label, text))
+    for key, value in metrics.items():
+        if key not in known and not isinstance(value, (list, dict)):
+            rows.append((key, _fmt(value)))
+    width = max(len(label) for label, _ in rows)
+    lines.extend(f"  {label:<{width}}  {text}" for label, text in rows)
+    model = response["model"]
+    lines.append(f"  {'Stability C':<{width}}  {model['stability_C']:.4e}")
+    if response["criteria"]:
+        lines.append("IMO criteria:")
+        for c in response["criteria"]:
+            verdict = "pass" if c["passed"] else "FAIL"
+            lines.append(f"  {c['name']}: {_fmt(c['value'])} {c['unit']} <= "
+                         f"{_fmt(c['limit'])} {c['unit']}  {verdict}")
+    for w in response["warnings"]:
+        lines.append(f"warning: {w}")
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    try:
+        request = _load_request(args)
+        if args.no_series:
+            out = request.setdefault("output", {})
+            if isinstance(out, dict):
+                out["include_series"] = False
+        response = simulate(request)
+    except InvalidRequest as exc:
+        print("shiplab simulate: invalid request:", file=sys.stderr)
+        for e in exc.errors:
+            loc = ".".join(str(p) for p in e["loc"]) or "(request)"
+            print(f"  {loc}: {e['msg']}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except json.JSONDecodeError as exc:
+        print(f"shiplab simulate: the input is not valid JSON: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as exc:
+        print(f"shiplab simulate: cannot read the input: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    if args.json:
+        json.dump(response, sys.stdout, indent=2)
+        sys.stdout.write("\n")
+    else:
+        print(format_table(request, response))
+    return 0

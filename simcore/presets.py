@@ -1,0 +1,90 @@
+"""Named ship presets. ``paper-table1`` holds every input of the seed paper's Table 1.
+
+Ambiguities of Table 1 and how the preset resolves them (docs/science.md repeats this):
+
+* rho: Table 1 prints rho = 1025 kg/m3 but also m' = 0.006209312 = m / (0.5 * 1000 * L^3), i.e. the
+  printed m' used rho = 1000. The preset keeps the printed density (1025); the variant
+  ``paper-table1-rho1000`` reproduces the printed m'.
+* Two rudder areas: 3.613 m2 (a DNV rule minimum) and 5.830 m2 ("actual"); the actual one is used.
+* dC_L/d(delta) = 0.024 is per degree (it matches a rudder of aspect ratio 2.3/2.407 ~ 0.96), so it
+  is multiplied by 180/pi before use. C_L = 0.95, the mean span and chord are printed but unused.
+* "c (fluid) = 6" and "Omega = 10" are not explained by the paper and are not used.
+* "pi (T/L)^2 = -0.005" is the Clarke scaling S = pi (T/L)^2 = +0.0053 printed with a sign.
+* k_zz is not given: 0.25 L (common textbook value) is our choice. x'_R = -0.5 likewise.
+* The paper integrated with a 5 s interval; ShipLab solves exactly (``solver.method: fixed_step``
+  with ``dt_s: 5`` shows what the coarse step does).
+"""
+
+from __future__ import annotations
+
+import copy
+from typing import Any
+
+from .errors import InvalidRequest, field_error
+
+_PAPER_SHIP: dict[str, Any] = {
+    "length_m": 82.8,
+    "beam_m": 12.85,
+    "draught_m": 3.4,
+    "block_coefficient": 0.485,
+    "mass_t": 1762.4,
+    "xcg_m": -3.276,
+    "radius_of_gyration_ratio": 0.25,
+    "water_density_kg_m3": 1025.0,
+    "rudder_area_m2": 5.83,
+    "rudder_lift_slope_per_deg": 0.024,
+    "rudder_x_ratio": -0.5,
+}
+
+_PRESETS: dict[str, dict[str, Any]] = {
+    "paper-table1": {
+        "title": "Paper Table 1 ship (82.8 m, 25 kn)",
+        "description": (
+            "Every input of the seed paper's Table 1: L = 82.8 m, B = 12.85 m, T = 3.4 m, "
+            "C_B = 0.485, m = 1762.4 t, x_G = -3.276 m, actual rudder area 5.83 m2, "
+            "dC_L/d(delta) = 0.024 per degree, rho = 1025 kg/m3 as printed. Our choices: "
+            "k_zz = 0.25 L, x_R = -0.5 L. The paper's manoeuvre is 25 kn with -35 deg rudder."
+        ),
+        "ship": _PAPER_SHIP,
+    },
+    "paper-table1-rho1000": {
+        "title": "Paper Table 1 ship, m' as printed (rho = 1000)",
+        "description": (
+            "As paper-table1 but with rho = 1000 kg/m3 for m', which reproduces the printed "
+            "m' = 0.006209312 (the paper lists rho = 1025 yet used 1000 for m')."
+        ),
+        "ship": {**_PAPER_SHIP, "water_density_kg_m3": 1000.0},
+    },
+}
+
+# The manoeuvre of the paper's Table 2 (used by ``shiplab simulate --preset paper-table1``).
+PAPER_MANOEUVRE: dict[str, Any] = {
+    "kind": "turning_circle",
+    "speed_kn": 25.0,
+    "rudder_deg": -35.0,
+    "rudder_rate_deg_s": None,
+    "duration_s": None,
+}
+
+
+def list_presets() -> list[dict[str, str]]:
+    """Name, title and description of every preset."""
+    return [
+        {"name": name, "title": p["title"], "description": p["description"]}
+        for name, p in _PRESETS.items()
+    ]
+
+
+def preset_names() -> tuple[str, ...]:
+    return tuple(_PRESETS)
+
+
+def get_preset(name: str) -> dict[str, Any]:
+    """The ship request block of a preset, with every field (a fresh copy)."""
+    if name not in _PRESETS:
+        known = ", ".join(_PRESETS)
+        raise InvalidRequest(
+            [field_error(["ship", "preset"], f"unknown preset {name!r}; known: {known}",
+                         "unknown_preset")]
+        )
+    return {"preset": name, **copy.deepcopy(_PRESETS[name]["ship"])}

@@ -1,0 +1,341 @@
+"""Parse and validate a simulation request into typed, immutable particulars.
+
+Every problem is collected (not just the first) and raised together as ``InvalidRequest`` with the
+field path of each, so a form can mark all bad fields at once.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from . import limits
+from .errors import InvalidRequest, field_error
+from .limits import FIELDS, Limit
+from .presets import get_preset, preset_names
+
+Loc = list[str | int]
+
+SHIP_FIELDS: tuple[str, ...] = (
+    "length_m", "beam_m", "draught_m", "block_coefficient", "mass_t", "xcg_m",
+    "radius_of_gyration_ratio", "water_density_kg_m3", "rudder_area_m2",
+    "rudder_lift_slope_per_deg", "rudder_x_ratio",
+)
+MANOEUVRE_FIELDS: tuple[str, ...] = (
+    "kind", "speed_kn", "rudder_deg", "rudder_rate_deg_s", "duration_s", "heading_deg",
+    "rudder_angles_deg",
+)
+
+
+@dataclass(frozen=True)
+class ShipParticulars:
+    """Validated ship inputs (SI units except where the name says otherwise)."""
+
+    length_m: float
+    beam_m: float
+    draught_m: float
+    block_coefficient: float
+    mass_t: float
+    xcg_m: float
+    radius_of_gyration_ratio: float
+    water_density_kg_m3: float
+    rudder_area_m2: float
+    rudder_lift_slope_per_deg: float
+    rudder_x_ratio: float
+    derivative_overrides: dict[str, float] = field(default_factory=dict)
+    preset: str | None = None
+
+
+@dataclass(frozen=True)
+class Manoeuvre:
+    kind: str
+    speed_kn: float
+    rudder_deg: float
+    rudder_rate_deg_s: float | None
+    duration_s: float | None
+    heading_deg: float
+    rudder_angles_deg: tuple[float, ...]
+
+    @property
+    def speed_m_s(self) -> float:
+        return self.speed_kn * KNOT_M_S
+
+
+@dataclass(frozen=True)
+class SolverOptions:
+    method: str = "exact"
+    dt_s: float = 5.0
+    scheme: str = "euler"
+
+
+@dataclass(frozen=True)
+class OutputOptions:
+    series_dt_s: float | None = None
+    include_series: bool = True
+
+
+@dataclass(frozen=True)
+class SimulationRequest:
+    ship: ShipParticulars
+    manoeuvre: Manoeuvre
+    solver: SolverOptions
+    output: OutputOptions
+    model: str = "linear"
+
+
+KNOT_M_S = 1852.0 / 3600.0
+
+
+class _Errors:
+    def __init__(self) -> None:
+        self.items: list[dict[str, Any]] = []
+
+    def add(self, loc: Loc, msg: str, type_: str) -> None:
+        self.items.append(field_error(loc, msg, type_))
+
+    def raise_if_any(self) -> None:
+        if self.items:
+            raise InvalidRequest(self.items)
+
+
+def _fmt(x: float) -> str:
+    return f"{x:g}"
+
+
+def _number(value: Any, loc: Loc, limit: Limit, errors: _Errors) -> float | None:
+    """A finite float inside ``limit``, or None after recording why not."""
+    name = str(loc[-1])
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        errors.add(loc, f"{name} must be a number, got {type(value).__name__}", "not_a_number")
+        return None
+    x = float(value)
+    if not math.isfinite(x):
+        errors.add(loc, f"{name} must be a finite number, got {value!r}", "not_finite")
+        return None
+    unit = "" if limit.unit == "-" else f" {limit.unit}"
+    if limit.exclusive_min and x <= limit.min:
+        errors.add(loc, f"{name} must be greater than {_fmt(limit.min)}{unit}, got {_fmt(x)}",
+                   "too_small")
+        return None
+    if x < limit.min:
+        errors.add(loc, f"{name} must be at least {_fmt(limit.min)}{unit}, got {_fmt(x)}",
+                   "too_small")
+        return None
+    if x > limit.max:
+        errors.add(loc, f"{name} must be at most {_fmt(limit.max)}{unit}, got {_fmt(x)}",
+                   "too_large")
+        return None
+    return x
+
+
+def _block(value: Any, loc: Loc, allowed: tuple[str, ...], errors: _Errors) -> dict[str, Any]:
+    if value is None:
+        return {}
+    if not isinstance(value, dict):
+        errors.add(loc, f"{loc[-1]} must be an object", "not_an_object")
+        return {}
+    for key in value:
+        if key not in allowed:
+            errors.add([*loc, str(key)],
+                       f"unknown field {key!r}; allowed: {', '.join(allowed)}", "unknown_field")
+    return value
+
+
+def parse_ship(block: Any, errors: _Errors | None = None) -> ShipParticulars:
+    """Validate a ship block (preset plus overrides). Raises ``InvalidRequest`` when bad."""
+    own = errors is None
+    errs = errors if errors is not None else _Errors()
+    raw = _block(block, ["ship"], ("preset", *SHIP_FIELDS, "derivatives"), errs)
+    if block is None:
+        errs.add(["ship"], "ship is required: give a preset or the particulars", "missing")
+    merged: dict[str, Any] = {}
+    preset = raw.get("preset")
+    if preset in (None, ""):
+        preset = None
+    elif not isinstance(preset, str) or preset not in preset_names():
+        errs.add(["ship", "preset"],
+                 f"unknown preset {preset!r}; known: {', '.join(preset_names())}",
+                 "unknown_preset")
+        preset = None
+    else:
+        merged.update(get_preset(preset))
+    merged.update({k: v for k, v in raw.items() if k != "preset" and v is not None})
+
+    values: dict[str, float] = {}
+    for name in SHIP_FIELDS:
+        limit = FIELDS[f"ship.{name}"]
+        if name not in merged:
+            if limit.default is not None:
+                values[name] = limit.default
+            else:
+                errs.add(["ship", name],
+                         f"{name} is required without a preset ({limit.help})", "missing")
+            continue
+        x = _number(merged[name], ["ship", name], limit, errs)
+        if x is not None:
+            values[name] = x
+
+    overrides: dict[str, float] = {}
+    ders = _block(merged.get("derivatives"), ["ship", "derivatives"],
+                  limits.DERIVATIVE_NAMES, errs)
+    for key, val in ders.items():
+        if key in limits.DERIVATIVE_NAMES and val is not None:
+            x = _number(val, ["ship", "derivatives", key], limits.DERIVATIVE_LIMIT, errs)
+            if x is not None:
+                overrides[key] = x
+
+    # Cross-field sanity: proportions a real hull cannot violate.
+    length = values.get("length_m")
+    if length is not None:
+        if "beam_m" in values and values["beam_m"] >= length:
+            errs.add(["ship", "beam_m"], "beam_m must be smaller than length_m", "inconsistent")
+        if "draught_m" in values and values["draught_m"] >= length:
+            errs.add(["ship", "draught_m"], "draught_m must be smaller than length_m",
+                     "inconsistent")
+        if "xcg_m" in values and abs(values["xcg_m"]) > 0.25 * length:
+            errs.add(["ship", "xcg_m"],
+                     f"|xcg_m| must be at most 0.25 L = {_fmt(0.25 * length)} m", "too_large")
+    if own:
+        errs.raise_if_any()
+    if errs.items:
+        # The caller raises after collecting the other blocks' errors too.
+        return _PLACEHOLDER_SHIP
+    return ShipParticulars(
+        **values, derivative_overrides=overrides, preset=preset,
+    )
+
+
+_PLACEHOLDER_SHIP = ShipParticulars(1.0, 0.1, 0.05, 0.5, 1.0, 0.0, 0.25, 1025.0, 1.0, 0.02, -0.5)
+
+
+def _parse_manoeuvre(block: Any, errs: _Errors) -> Manoeuvre | None:
+    raw = _block(block, ["manoeuvre"], MANOEUVRE_FIELDS, errs)
+    if block is None:
+        errs.add(["manoeuvre"], "manoeuvre is required", "missing")
+        return None
+    kind = raw.get("kind", "turning_circle")
+    if kind not in limits.MANOEUVRE_KINDS:
+        errs.add(["manoeuvre", "kind"],
+                 f"unknown manoeuvre kind {kind!r}; known: {', '.join(limits.MANOEUVRE_KINDS)}",
+                 "unknown_kind")
+        return None
+    kind_defaults = limits.KIND_DEFAULTS[kind]
+    loc_m: Loc = ["manoeuvre"]
+
+    def get(name: str, required: bool = False) -> float | None:
+        limit = FIELDS[f"manoeuvre.{name}"]
+        value = raw.get(name)
+        if value is None:
+            if name in kind_defaults:
+                return kind_defaults[name]
+            if required:
+                errs.add([*loc_m, name], f"{name} is required ({limit.help})", "missing")
+            return None
+        return _number(value, [*loc_m, name], limit, errs)
+
+    speed = get("speed_kn", required=True)
+    rudder = get("rudder_deg") if kind != "spiral" else 0.0
+    rate = get("rudder_rate_deg_s")
+    duration = get("duration_s")
+    heading = get("heading_deg") if kind in ("zigzag", "initial_turning") else 0.0
+    angles: list[float] = []
+    if kind == "spiral":
+        raw_angles = raw.get("rudder_angles_deg")
+        if raw_angles is None:
+            angles = list(limits.DEFAULT_SPIRAL_ANGLES_DEG)
+        elif not isinstance(raw_angles, list) or not raw_angles:
+            errs.add([*loc_m, "rudder_angles_deg"],
+                     "rudder_angles_deg must be a non-empty list of numbers", "not_a_list")
+        elif len(raw_angles) > limits.MAX_SPIRAL_ANGLES:
+            errs.add([*loc_m, "rudder_angles_deg"],
+                     f"at most {limits.MAX_SPIRAL_ANGLES} rudder angles", "too_long")
+        else:
+            lim = FIELDS["manoeuvre.rudder_angles_deg[]"]
+            for i, a in enumerate(raw_angles):
+                x = _number(a, [*loc_m, "rudder_angles_deg", i], lim, errs)
+                if x is not None:
+                    angles.append(x)
+    if kind in ("turning_circle", "zigzag", "initial_turning", "pullout") and rudder == 0.0:
+        errs.add([*loc_m, "rudder_deg"],
+                 f"rudder_deg must not be 0 for a {kind.replace('_', ' ')}", "zero_rudder")
+    if speed is None or rudder is None or heading is None:
+        return None
+    return Manoeuvre(kind, speed, rudder, rate, duration, heading, tuple(angles))
+
+
+def _parse_solver(block: Any, errs: _Errors) -> SolverOptions:
+    raw = _block(block, ["solver"], ("method", "dt_s", "scheme"), errs)
+    method = raw.get("method", "exact")
+    if method not in limits.SOLVER_METHODS:
+        errs.add(["solver", "method"],
+                 f"unknown solver method {method!r}; known: {', '.join(limits.SOLVER_METHODS)}",
+                 "unknown_method")
+        method = "exact"
+    scheme = raw.get("scheme", "euler")
+    if scheme not in limits.FIXED_STEP_SCHEMES:
+        errs.add(["solver", "scheme"],
+                 f"unknown scheme {scheme!r}; known: {', '.join(limits.FIXED_STEP_SCHEMES)}",
+                 "unknown_scheme")
+        scheme = "euler"
+    dt = raw.get("dt_s")
+    dt_s = FIELDS["solver.dt_s"].default or 5.0
+    if dt is not None:
+        x = _number(dt, ["solver", "dt_s"], FIELDS["solver.dt_s"], errs)
+        dt_s = x if x is not None else dt_s
+    return SolverOptions(method=method, dt_s=dt_s, scheme=scheme)
+
+
+def _parse_output(block: Any, errs: _Errors) -> OutputOptions:
+    raw = _block(block, ["output"], ("series_dt_s", "include_series"), errs)
+    include = raw.get("include_series", True)
+    if include is None:
+        include = True
+    if not isinstance(include, bool):
+        errs.add(["output", "include_series"], "include_series must be true or false",
+                 "not_a_bool")
+        include = True
+    dt = raw.get("series_dt_s")
+    series_dt = None
+    if dt is not None:
+        series_dt = _number(dt, ["output", "series_dt_s"], FIELDS["output.series_dt_s"], errs)
+    return OutputOptions(series_dt_s=series_dt, include_series=include)
+
+
+def parse_request(request: Any) -> SimulationRequest:
+    """Validate a whole request dict. Raises ``InvalidRequest`` listing every bad field."""
+    errs = _Errors()
+    if not isinstance(request, dict):
+        errs.add([], "the request must be a JSON object", "not_an_object")
+        errs.raise_if_any()
+    _block(request, [], ("ship", "manoeuvre", "model", "solver", "output"), errs)
+    model = request.get("model", "linear")
+    if model is None:
+        model = "linear"
+    if model not in limits.MODELS:
+        errs.add(["model"], f"unknown model {model!r}; available: {', '.join(limits.MODELS)}",
+                 "unknown_model")
+    ship = parse_ship(request.get("ship"), errs)
+    manoeuvre = _parse_manoeuvre(request.get("manoeuvre"), errs)
+    solver = _parse_solver(request.get("solver"), errs)
+    output = _parse_output(request.get("output"), errs)
+    if manoeuvre is not None and not errs.items:
+        _check_work_bounds(manoeuvre, solver, output, errs)
+    errs.raise_if_any()
+    assert manoeuvre is not None
+    return SimulationRequest(ship, manoeuvre, solver, output, str(model))
+
+
+def _check_work_bounds(m: Manoeuvre, s: SolverOptions, o: OutputOptions, errs: _Errors) -> None:
+    """Refuse requests whose output or step count would be unbounded."""
+    duration = m.duration_s if m.duration_s is not None else limits.DURATION_CAP_S
+    if o.series_dt_s is not None and m.duration_s is not None:
+        points = m.duration_s / o.series_dt_s + 1
+        if points > limits.MAX_SERIES_POINTS:
+            errs.add(["output", "series_dt_s"],
+                     f"series_dt_s gives {points:.0f} points; at most "
+                     f"{limits.MAX_SERIES_POINTS} (use a larger step)", "too_many_points")
+    if s.method == "fixed_step" and duration / s.dt_s > limits.MAX_FIXED_STEPS:
+        errs.add(["solver", "dt_s"],
+                 f"dt_s gives more than {limits.MAX_FIXED_STEPS} steps; use a larger step",
+                 "too_many_steps")

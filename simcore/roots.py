@@ -1,0 +1,70 @@
+"""Event times on the analytic solution: a predictor march to bracket, then safeguarded Newton.
+
+``f(t)`` returns the value and the exact time derivative (both closed form), so Newton converges
+quadratically; the bracket keeps every iterate inside an interval with a sign change.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+ValueAndSlope = Callable[[float], tuple[float, float]]
+
+_MAX_MARCH = 20000
+
+
+def first_crossing(f: ValueAndSlope, t_lo: float, t_max: float, h0: float,
+                   h_max: float) -> float | None:
+    """First t in (t_lo, t_max] where f changes from negative to >= 0, or None.
+
+    Steps are predicted from the slope (Newton's step, 20 % enlarged, between h0/1000 and
+    h_max) so a monotone approach takes a handful of evaluations; h_max bounds the step so that
+    an oscillating f cannot cross twice unseen.
+    """
+    t, fv, df = t_lo, *f(t_lo)
+    if fv >= 0.0:
+        return t_lo
+    h = h0
+    h_min = h0 * 1e-3
+    for _ in range(_MAX_MARCH):
+        if t >= t_max:
+            return None
+        if df > 0.0:
+            step = min(max(1.2 * (-fv / df), h_min), h_max)
+        else:
+            step = min(h, h_max)
+            h = min(2.0 * h, h_max)
+        t_new = min(t + step, t_max)
+        fn, dn = f(t_new)
+        if fn >= 0.0:
+            return refine(f, t, fv, df, t_new, fn, dn)
+        t, fv, df = t_new, fn, dn
+    return None
+
+
+def refine(f: ValueAndSlope, a: float, fa: float, da: float, b: float, fb: float,
+           db: float) -> float:
+    """Root of f in [a, b] with fa < 0 <= fb: Newton, falling back to bisection."""
+    # Start from the end with the smaller residual.
+    if -fa < fb:
+        t, ft, dt = a, fa, da
+    else:
+        t, ft, dt = b, fb, db
+    for _ in range(200):
+        if ft == 0.0:
+            return t
+        t_new = t - ft / dt if dt != 0.0 else math.nan
+        if not (a < t_new < b):
+            t_new = 0.5 * (a + b)
+        if abs(t_new - t) <= 1e-15 * max(1.0, abs(t)):
+            return t_new
+        t = t_new
+        ft, dt = f(t)
+        if ft >= 0.0:
+            b = t
+        else:
+            a = t
+        if b - a <= 4e-16 * max(1.0, abs(b)):
+            return t
+    return t

@@ -1,0 +1,34 @@
+"""Output time series: the sample grid and the JSON-ready lists."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import limits
+from .linear import FloatArray
+from .request import OutputOptions
+
+
+def sample_times(t_end: float, output: OutputOptions) -> FloatArray:
+    """Evenly spaced times over [0, t_end], both ends included.
+
+    Default: ``limits.DEFAULT_SERIES_POINTS`` points. With ``series_dt_s`` the spacing is that
+    step (the last interval may be shorter so that t_end itself is a sample).
+    """
+    if output.series_dt_s is None:
+        return np.linspace(0.0, t_end, limits.DEFAULT_SERIES_POINTS)
+    n = min(math.floor(t_end / output.series_dt_s + 1e-9), limits.MAX_SERIES_POINTS - 1)
+    t: FloatArray = np.arange(n + 1, dtype=np.float64) * output.series_dt_s
+    if t[-1] < t_end * (1 - 1e-12):
+        t = np.append(t, t_end)
+    return t
+
+
+def to_lists(columns: dict[str, FloatArray]) -> dict[str, list[float]]:
+    return {name: np.asarray(col, dtype=np.float64).tolist() for name, col in columns.items()}
+
+
+def empty_series() -> dict[str, list[float]]:
+    return {k: [] for k in ("t_s", "x_m", "y_m", "psi_deg", "r_deg_s", "v_m_s", "rudder_deg")}
