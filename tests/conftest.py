@@ -1,4 +1,8 @@
-"""Shared fixtures. ``live_server`` gives a real HTTP server on a fresh SQLite file."""
+"""Shared fixtures. ``live_server`` gives a real HTTP server on a fresh SQLite file.
+
+``module_server`` is one server for a whole test module (cheaper; tests isolate themselves by
+using their own httpx client, i.e. their own guest session, or their own course/token).
+"""
 
 from __future__ import annotations
 
@@ -13,6 +17,15 @@ from tests.support.server import LiveServer
 @pytest.fixture
 def live_server(tmp_path: Path) -> Iterator[LiveServer]:
     server = LiveServer(data_dir=tmp_path / "var").start()
+    try:
+        yield server
+    finally:
+        server.stop()
+
+
+@pytest.fixture(scope="module")
+def module_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[LiveServer]:
+    server = LiveServer(data_dir=tmp_path_factory.mktemp("server") / "var").start()
     try:
         yield server
     finally:

@@ -16,7 +16,7 @@ from __future__ import annotations
 from datetime import datetime
 from typing import Any
 
-from sqlalchemy import ForeignKey, Index, Integer, String, UniqueConstraint
+from sqlalchemy import Float, ForeignKey, Index, Integer, String, UniqueConstraint
 from sqlalchemy.orm import Mapped, mapped_column
 
 from app.store.base import Base, utcnow
@@ -119,6 +119,6 @@ class GradeAttempt(Base):
     student_id: Mapped[str | None] = mapped_column(String(255))
     assignment: Mapped[dict[str, Any] | None] = mapped_column()
     submission: Mapped[dict[str, Any]] = mapped_column()
-    score: Mapped[float] = mapped_column()
+    score: Mapped[float] = mapped_column(Float)
     result: Mapped[dict[str, Any]] = mapped_column()
     created_at: Mapped[datetime] = mapped_column(default=utcnow)

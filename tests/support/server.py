@@ -38,13 +38,27 @@ class LiveServer:
     def url(self) -> str:
         return f"http://127.0.0.1:{self.port}"
 
-    def start(self, timeout_s: float = 30.0) -> LiveServer:
+    def environment(self) -> dict[str, str]:
+        """The server's environment; CLI commands run with it share the server's database."""
         env = dict(os.environ)
         env.setdefault("SHIPLAB_ENV", "dev")
         env["SHIPLAB_DATA_DIR"] = str(self.data_dir)
         env.setdefault("SHIPLAB_DATABASE_URL", f"sqlite:///{self.data_dir / 'shiplab.db'}")
         env.setdefault("SHIPLAB_BASE_URL", self.url)
         env.update(self.env)
+        return env
+
+    @property
+    def database_url(self) -> str:
+        return self.environment()["SHIPLAB_DATABASE_URL"]
+
+    def cli(self, *args: str, check: bool = True) -> subprocess.CompletedProcess[str]:
+        """Run ``shiplab ARGS`` against this server's database (a real child process)."""
+        return subprocess.run([sys.executable, "-m", "app.cli", *args], env=self.environment(),
+                              capture_output=True, text=True, check=check, timeout=60)
+
+    def start(self, timeout_s: float = 30.0) -> LiveServer:
+        env = self.environment()
         self.data_dir.mkdir(parents=True, exist_ok=True)
         self.log_path = self.data_dir / f"server-{self.port}.log"
         log = self.log_path.open("ab")

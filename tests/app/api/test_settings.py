@@ -1,0 +1,39 @@
+"""Settings: dev secret generated once (0600), prod refuses missing or placeholder secrets."""
+
+from __future__ import annotations
+
+import stat
+from pathlib import Path
+
+import pytest
+
+from app.core.config import InsecureSettings, Settings
+
+
+def test_dev_secret_is_generated_once_with_private_mode(tmp_path: Path) -> None:
+    first = Settings(env="dev", data_dir=tmp_path)
+    second = Settings(env="dev", data_dir=tmp_path)
+    path = tmp_path / "secret_key"
+    assert first.secret_key == second.secret_key == path.read_text().strip()
+    assert len(first.secret_key or "") >= 32
+    assert stat.S_IMODE(path.stat().st_mode) == 0o600
+    assert first.database_url == f"sqlite:///{tmp_path / 'shiplab.db'}"
+
+
+@pytest.mark.parametrize("secret", [None, "", "changeme", "secret", "short-but-not-placeholder"])
+def test_prod_refuses_missing_or_placeholder_secret(tmp_path: Path, secret: str | None) -> None:
+    with pytest.raises(InsecureSettings):
+        Settings(env="prod", data_dir=tmp_path, secret_key=secret)
+    assert not (tmp_path / "secret_key").exists()
+
+
+def test_prod_accepts_a_real_secret(tmp_path: Path) -> None:
+    settings = Settings(env="prod", data_dir=tmp_path, secret_key="k" * 16 + "Zq3!" * 8,
+                        base_url="https://lab.example.org/")
+    assert settings.is_https and settings.base_url == "https://lab.example.org"
+
+
+def test_env_prefix(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("SHIPLAB_DATA_DIR", str(tmp_path))
+    monkeypatch.setenv("SHIPLAB_MAX_BODY_BYTES", "4096")
+    assert Settings().max_body_bytes == 4096

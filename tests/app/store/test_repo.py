@@ -1,0 +1,70 @@
+"""Repository functions on a real SQLite file."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+from sqlalchemy import select, text
+from sqlalchemy.orm import Session
+
+from app.store import repo
+from app.store.db import dispose_all, get_session_factory, migrate
+from app.store.models import Owner
+
+
+@pytest.fixture
+def db(tmp_path: Path) -> Iterator[Session]:
+    url = f"sqlite:///{tmp_path / 'repo.db'}"
+    migrate(url)
+    session = get_session_factory(url)()
+    try:
+        yield session
+    finally:
+        session.close()
+        dispose_all()
+
+
+def test_tokens_are_stored_hashed_and_found_by_value(db: Session) -> None:
+    token, plaintext = repo.create_api_token(db, course_key="C1", name="pl")
+    assert plaintext.startswith("slt_") and len(plaintext) >= 40
+    stored = db.execute(text("SELECT prefix, token_hash FROM api_tokens")).one()
+    assert plaintext not in stored and stored.token_hash != plaintext
+    assert plaintext.startswith(stored.prefix)
+    assert repo.find_active_token(db, plaintext).id == token.id
+    assert repo.find_active_token(db, plaintext[:-1] + ("A" if plaintext[-1] != "A" else "B")) \
+        is None
+    repo.revoke_api_token(db, token.prefix)
+    assert repo.find_active_token(db, plaintext) is None
+
+
+def test_unknown_scope_is_refused(db: Session) -> None:
+    with pytest.raises(ValueError, match="unknown scope"):
+        repo.create_api_token(db, course_key="C1", name="x", scopes=["admin"])
+
+
+def test_lti_owner_and_course_are_created_once(db: Session) -> None:
+    args = dict(issuer="https://lms.example", deployment_id="d1", context_id="ctx",
+                user_id="u1", name="Ada", roles=["Learner"], context_title="Ships 101")
+    owner, course = repo.get_or_create_lti_owner(db, **args)
+    again, same_course = repo.get_or_create_lti_owner(db, **{**args, "name": "Ada L."})
+    assert (again.id, same_course.id) == (owner.id, course.id)
+    assert again.name == "Ada L." and owner.course_id == course.id
+    assert course.key == repo.lti_course_key("https://lms.example", "d1", "ctx")
+    other, other_course = repo.get_or_create_lti_owner(db, **{**args, "context_id": "ctx2"})
+    assert other.id != owner.id and other_course.id != course.id
+    assert db.scalar(select(Owner).where(Owner.kind == "lti")) is not None
+
+
+def test_guests_are_distinct_and_pages_are_keyset(db: Session) -> None:
+    a, b = repo.create_guest_owner(db), repo.create_guest_owner(db)
+    assert a.id != b.id and a.guest_key != b.guest_key
+    for i in range(5):
+        repo.add_run(db, owner_id=a.id, course_id=None, request={"i": i}, metrics={},
+                     criteria=[], warnings=[], simcore_version="t")
+    db.commit()
+    first = repo.list_owner_runs(db, a.id, limit=3)
+    rest = repo.list_owner_runs(db, a.id, limit=3, before_id=first[-1].id)
+    assert [r.request["i"] for r in first + rest] == [4, 3, 2, 1, 0]
+    assert repo.list_owner_runs(db, b.id, limit=10) == []
