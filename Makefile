@@ -12,7 +12,16 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install --quiet -e '.[dev]'
 	touch $(STAMP)
 
-install: $(STAMP)
+# Browser assets (web): the partial Plotly bundle is copied from the npm registry's package into
+# static/vendor (gitignored, never a CDN); axe-core stays in node_modules for the a11y test.
+ASSETS := static/vendor/plotly-basic.min.js
+
+$(ASSETS): package.json package-lock.json
+	npm ci --no-audit --no-fund --loglevel=error
+	mkdir -p static/vendor
+	cp node_modules/plotly.js-basic-dist-min/plotly-basic.min.js $(ASSETS)
+
+install: $(STAMP) $(ASSETS)
 
 run: install
 	$(BIN)/shiplab serve

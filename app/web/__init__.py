@@ -1,11 +1,29 @@
-"""app.web — see app/main.py for how domain packages are installed."""
+"""app.web — the student pages: lab form, results, history; static assets; page security headers.
+
+``install(app)`` mounts ``/static`` (content-hashed URLs, long cache), gzip, the CSP middleware
+(``app.web.security.add_frame_ancestor_source`` lets LTI allow its platforms) and the HTML routes.
+"""
 
 from __future__ import annotations
 
-from fastapi import APIRouter, FastAPI
+from fastapi import FastAPI
+from starlette.middleware.gzip import GZipMiddleware
 
-router = APIRouter()
+from app.web.assets import STATIC_DIR, STATIC_PREFIX, VersionedStaticFiles, warn_if_assets_missing
+from app.web.security import SecurityHeadersMiddleware, add_frame_ancestor_source, frame_ancestors
+
+__all__ = ["install", "add_frame_ancestor_source", "frame_ancestors"]
 
 
 def install(app: FastAPI) -> None:
-    app.include_router(router)
+    from app.web import history, lab, results  # imported here: they need app.deps/services
+
+    app.mount(STATIC_PREFIX, VersionedStaticFiles(directory=str(STATIC_DIR)), name="static")
+    # History first: "/runs/overlay" must win over "/runs/{run_id}".
+    app.include_router(history.router)
+    app.include_router(lab.router)
+    app.include_router(results.router)
+    if not any(m.cls is GZipMiddleware for m in app.user_middleware):
+        app.add_middleware(GZipMiddleware, minimum_size=800)
+    app.add_middleware(SecurityHeadersMiddleware, fastapi_app=app)
+    warn_if_assets_missing()

@@ -1,0 +1,29 @@
+"""Settings of the student pages (env prefix ``SHIPLAB_WEB_``).
+
+Kept apart from ``app.core.config`` so the pages' knobs live with the pages, as LTI keeps its own.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+
+class WebSettings(BaseSettings):
+    model_config = SettingsConfigDict(env_prefix="SHIPLAB_WEB_", extra="ignore")
+
+    # Sources allowed to frame the pages (CSP frame-ancestors), space separated, e.g.
+    # "'self' https://lms.example.edu". LTI adds the origins of registered platforms on top.
+    frame_ancestors: str = "'self'"
+    # Cache lifetime of versioned static files (URLs carry a content hash, so they never go stale).
+    static_max_age_s: int = 31_536_000
+    # Rows shown in the data table behind a chart (the full series is in the CSV/JSON download).
+    table_rows: int = 60
+    # Runs listed on the history page.
+    history_limit: int = 50
+
+
+@lru_cache
+def get_web_settings() -> WebSettings:
+    return WebSettings()

@@ -1,0 +1,200 @@
+"""Lab form <-> simulation request.
+
+The form keeps exactly what the student typed (strings) so a page with errors shows their input
+back; parsing turns it into the contract's request dict, and simcore's ``InvalidRequest`` errors
+(``loc`` paths) are mapped back onto the fields.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from app.web.fields import DERIVATIVE_NAMES, FieldSpec, all_fields
+from app.web.i18n import gettext as _
+
+# Manoeuvre that goes with a preset when the paper printed one (Table 1: 25 kn, −35° rudder).
+PRESET_MANOEUVRES: dict[str, dict[str, Any]] = {
+    "paper-table1": {"kind": "turning_circle", "speed_kn": 25.0, "rudder_deg": -35.0},
+}
+
+
+@dataclass
+class FormState:
+    values: dict[str, str] = field(default_factory=dict)
+    errors: dict[str, list[str]] = field(default_factory=dict)
+    general_errors: list[str] = field(default_factory=list)
+    preset: str = ""
+
+    def add_error(self, name: str | None, message: str) -> None:
+        if name is None:
+            if message not in self.general_errors:
+                self.general_errors.append(message)
+            return
+        self.errors.setdefault(name, [])
+        if message not in self.errors[name]:
+            self.errors[name].append(message)
+
+    @property
+    def kind(self) -> str:
+        return self.values.get("manoeuvre.kind") or "turning_circle"
+
+    @property
+    def has_errors(self) -> bool:
+        return bool(self.errors or self.general_errors)
+
+
+def _text(value: Any) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        return str(value).lower()
+    if isinstance(value, float):
+        return repr(value) if not value.is_integer() else f"{value:.1f}".rstrip("0").rstrip(".")
+    if isinstance(value, list | tuple):
+        return ", ".join(_text(v) for v in value)
+    return str(value)
+
+
+def _flatten(request: Mapping[str, Any]) -> dict[str, Any]:
+    flat: dict[str, Any] = {}
+    ship = dict(request.get("ship") or {})
+    for key, value in (ship.pop("derivatives", None) or {}).items():
+        flat[f"ship.derivatives.{key}"] = value
+    for key, value in ship.items():
+        flat[f"ship.{key}"] = value
+    for key, value in (request.get("manoeuvre") or {}).items():
+        flat[f"manoeuvre.{key}"] = value
+    if "model" in request:
+        flat["model"] = request["model"]
+    return flat
+
+
+def default_state() -> FormState:
+    """Every field at its documented default (simcore.limits)."""
+    state = FormState()
+    for name, spec in all_fields().items():
+        if spec.default is not None:
+            state.values[name] = _text(spec.default)
+    state.values.setdefault("manoeuvre.kind", "turning_circle")
+    state.values.setdefault("model", "linear")
+    return state
+
+
+def preset_state(preset_name: str, ship_block: Mapping[str, Any]) -> FormState:
+    """Defaults overlaid with a preset's particulars (and the paper's manoeuvre for its preset)."""
+    state = default_state()
+    state.preset = preset_name
+    request = {"ship": ship_block, "manoeuvre": PRESET_MANOEUVRES.get(preset_name, {})}
+    for name, value in _flatten(request).items():
+        if name in all_fields():
+            state.values[name] = _text(value)
+    return state
+
+
+def state_from_request(request: Mapping[str, Any]) -> FormState:
+    """A stored run's request back into the form (for "re-run with edited parameters")."""
+    state = default_state()
+    ship = request.get("ship") or {}
+    state.preset = str(ship.get("preset") or "")
+    for name, value in _flatten(request).items():
+        if name in all_fields():
+            state.values[name] = _text(value)
+    return state
+
+
+def _parse_number(raw: str) -> float:
+    text = raw.strip().replace("\u2212", "-").replace(" ", "")
+    if "," in text and "." not in text:
+        text = text.replace(",", ".")  # a decimal comma, as many students type it
+    number = float(text)
+    if not math.isfinite(number):
+        raise ValueError("not finite")
+    return number
+
+
+def _assign(request: dict[str, Any], dotted: str, value: Any) -> None:
+    node = request
+    parts = dotted.split(".")
+    for part in parts[:-1]:
+        node = node.setdefault(part, {})
+    node[parts[-1]] = value
+
+
+def applies(spec: FieldSpec, kind: str) -> bool:
+    return not spec.only_for or kind in spec.only_for
+
+
+def parse_form(form: Mapping[str, str]) -> tuple[dict[str, Any] | None, FormState]:
+    """The submitted form as a request dict, or ``None`` with field messages if it cannot be one."""
+    fields = all_fields()
+    state = FormState(preset=str(form.get("ship.preset", "") or ""))
+    for name in fields:
+        if name in form:
+            state.values[name] = str(form[name])
+    kind = state.kind
+    request: dict[str, Any] = {"ship": {}, "manoeuvre": {}}
+    if state.preset:
+        request["ship"]["preset"] = state.preset
+    for name, spec in fields.items():
+        if not applies(spec, kind):
+            continue
+        raw = state.values.get(name, "").strip()
+        if spec.kind == "select":
+            allowed = {value for value, _label in spec.choices}
+            if raw not in allowed:
+                state.add_error(name, _("Choose one of the listed options."))
+                continue
+            _assign(request, name, raw)
+            continue
+        if not raw:
+            if spec.required and not state.preset:
+                state.add_error(name, _("Enter a value."))
+            elif spec.name.startswith("manoeuvre.") and not spec.required:
+                _assign(request, name, None)  # blank optional: step rudder / automatic duration
+            continue
+        if spec.kind == "list":
+            try:
+                numbers = [_parse_number(p) for p in raw.replace(";", ",").split(",") if p.strip()]
+            except ValueError:
+                state.add_error(name, _("Enter numbers separated by commas, e.g. 20, 10, 0, -10."))
+                continue
+            if not numbers:
+                state.add_error(name, _("Enter at least one rudder angle."))
+                continue
+            _assign(request, name, numbers)
+            continue
+        try:
+            _assign(request, name, _parse_number(raw))
+        except ValueError:
+            state.add_error(name, _("Enter a number, e.g. 12.5."))
+    if not request["ship"].get("derivatives"):
+        request["ship"].pop("derivatives", None)
+    request["model"] = request.pop("model", None) or "linear"
+    return (None if state.has_errors else request), state
+
+
+def _field_for_loc(loc: Iterable[Any], names: Iterable[str]) -> str | None:
+    parts = [str(p) for p in loc if p not in ("body",)]
+    known = set(names)
+    # Longest prefix wins: ["manoeuvre", "rudder_angles_deg", 2] -> "manoeuvre.rudder_angles_deg".
+    for end in range(len(parts), 0, -1):
+        candidate = ".".join(parts[:end])
+        if candidate in known:
+            return candidate
+    if parts and parts[0] == "ship" and len(parts) >= 2 and parts[1] in DERIVATIVE_NAMES:
+        return f"ship.derivatives.{parts[1]}"
+    return None
+
+
+def apply_errors(state: FormState, errors: Iterable[Mapping[str, Any]]) -> None:
+    """Put each ``{"loc": [...], "msg": ...}`` from simcore at its field (or at the form's top)."""
+    names = list(all_fields())
+    for error in errors:
+        message = str(error.get("msg") or _("This value is not allowed."))
+        name = _field_for_loc(error.get("loc") or [], names)
+        if name is None and (error.get("loc") or [None])[-1] == "preset":
+            message = _("Unknown preset.") + " " + message
+        state.add_error(name, message)

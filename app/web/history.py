@@ -1,0 +1,88 @@
+"""The student's own runs (``/runs``), newest first, and the overlay of several trajectories."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from fastapi import APIRouter, Query, Request
+from fastapi.encoders import jsonable_encoder
+from fastapi.responses import HTMLResponse
+
+from app.deps import CurrentOwner, DbSession
+from app.services import simulations
+from app.web.charts import chart_labels, column_labels, sample_rows
+from app.web.config import get_web_settings
+from app.web.i18n import gettext as _
+from app.web.present import describe_request, metric_rows
+from app.web.results import json_for_script, not_found
+from app.web.templating import render
+
+router = APIRouter(include_in_schema=False)
+
+MAX_OVERLAY = 8
+OVERLAY_TABLE_ROWS = 25
+
+
+def _items(listing: Any) -> list[dict[str, Any]]:
+    """``list_simulations`` may return a page object/dict with ``items`` or a plain list."""
+    if isinstance(listing, dict):
+        return list(listing.get("items") or [])
+    if isinstance(listing, tuple):
+        return list(listing[0])
+    return list(listing)
+
+
+def headline(run: dict[str, Any]) -> str:
+    """The one number a student looks for first, to tell runs apart in the list."""
+    metrics = run.get("metrics") or {}
+    for key in ("tactical_diameter_m", "first_overshoot_deg", "advance_m"):
+        if key in metrics:
+            row = next(r for r in metric_rows(metrics) if r.key == key)
+            return f"{row.label}: {float(row.value):.1f} {row.unit}"
+    return ""
+
+
+@router.get("/runs", response_class=HTMLResponse)
+async def history(request: Request, db: DbSession, owner: CurrentOwner) -> HTMLResponse:
+    limit = get_web_settings().history_limit
+    runs = _items(await simulations.list_simulations(db, owner.id, limit, None))
+    rows = [
+        {"run": run, "setup": describe_request(run.get("request") or {}), "headline": headline(run)}
+        for run in runs
+    ]
+    return render(request, "runs.html", {"nav": "runs", "rows": rows, "max_overlay": MAX_OVERLAY})
+
+
+@router.get("/runs/overlay", response_class=HTMLResponse)
+async def overlay(
+    request: Request, db: DbSession, owner: CurrentOwner, run: list[str] = Query(default=[])
+) -> HTMLResponse:
+    ids = list(dict.fromkeys(run))[:MAX_OVERLAY]
+    if len(ids) < 1:
+        return render(request, "error.html", {
+            "title": _("Nothing to compare"),
+            "message": _("Select at least one run (two or more to compare) on the My runs page."),
+        }, status_code=400)
+    found = []
+    for run_id in ids:
+        item = await simulations.get_simulation(db, run_id, owner.id, include_series=True)
+        if item is None:
+            return not_found(request)
+        found.append(item)
+    traces = []
+    tables = []
+    for item in found:
+        setup = describe_request(item.get("request") or {})
+        label = _("Run %(id)s: %(kind)s, %(speed)s kn, δ %(rudder)s°") % {
+            "id": item["id"], "kind": setup["kind_label"],
+            "speed": setup["speed_kn"], "rudder": setup["rudder_deg"],
+        }
+        series = item.get("series") or {}
+        traces.append({"label": label, "x_m": series.get("x_m", []), "y_m": series.get("y_m", [])})
+        xy = {k: series[k] for k in ("t_s", "x_m", "y_m") if k in series}
+        tables.append({"label": label, "run": item, "rows": sample_rows(xy, OVERLAY_TABLE_ROWS),
+                       "metrics": metric_rows(item.get("metrics") or {})})
+    data = {"runs": traces, "labels": chart_labels()}
+    return render(request, "overlay.html", {
+        "nav": "runs", "tables": tables, "labels": column_labels(), "chart_json": json_for_script(jsonable_encoder(data)),
+    })

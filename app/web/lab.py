@@ -1,0 +1,114 @@
+"""Lab home (``/``) and the form that starts a run (``POST /runs``).
+
+Plain HTML forms: the page works with no JavaScript. A POST either redirects (303) to the new run
+or renders the form again with each message at its field and the student's input kept.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import simcore
+from fastapi import APIRouter, Request
+from fastapi.responses import HTMLResponse, RedirectResponse
+from simcore import presets as simcore_presets
+
+from app.deps import CurrentOwner, DbSession
+from app.services import simulations
+from app.web import forms
+from app.web.fields import all_fields, form_groups
+from app.web.i18n import gettext as _
+from app.web.templating import page_url, render
+
+router = APIRouter(include_in_schema=False)
+
+
+def _presets() -> list[dict[str, Any]]:
+    return list(simcore_presets.list_presets())
+
+
+def _estimates(state: forms.FormState) -> tuple[dict[str, float], str]:
+    """Estimated derivatives for the particulars now in the form (blank derivative inputs ignored)."""
+    values = {k: v for k, v in state.values.items() if not k.startswith("ship.derivatives.")}
+    request, parsed = forms.parse_form({**values, "ship.preset": state.preset})
+    if request is None:
+        return {}, _("Estimates appear once the particulars above are valid numbers.")
+    ship = dict(request["ship"])
+    ship.pop("derivatives", None)
+    try:
+        model = simcore.estimate(ship, request["manoeuvre"].get("speed_kn"))
+    except simcore.InvalidRequest:
+        return {}, _("Estimates appear once the particulars above are within their ranges.")
+    derivatives = model.get("derivatives") or {}
+    note = _("Estimated from the particulars (Clarke 1983 for the hull, the rudder from its area "
+             "and lift slope). Stability index C = %(c)s (positive: directionally stable).") % {
+        "c": f"{model.get('stability_C', float('nan')):.3g}"}
+    return {str(k): float(v) for k, v in derivatives.items()}, note
+
+
+def render_lab(request: Request, state: forms.FormState, status_code: int = 200) -> HTMLResponse:
+    groups = form_groups()
+    estimates, note = _estimates(state)
+    current = next((p for p in _presets() if p.get("name") == state.preset), None)
+    has_values = {
+        g.key: any(state.values.get(s.name, "").strip() for s in g.fields) for g in groups
+    }
+    has_errors = {g.key: any(s.name in state.errors for s in g.fields) for g in groups}
+    return render(request, "lab.html", {
+        "nav": "lab",
+        "state": state,
+        "groups": groups,
+        "fields": all_fields(),
+        "presets": _presets(),
+        "current_preset": current,
+        "estimates": estimates,
+        "estimate_note": note,
+        "group_has_values": has_values,
+        "group_has_errors": has_errors,
+    }, status_code=status_code)
+
+
+@router.get("/", response_class=HTMLResponse)
+async def lab_home(
+    request: Request, db: DbSession, owner: CurrentOwner,
+    preset: str | None = None, rerun: str | None = None,
+) -> HTMLResponse:
+    if rerun:
+        run = await simulations.get_simulation(db, rerun, owner.id, include_series=False)
+        if run is None:
+            return render(request, "error.html", {"title": _("Run not found"), "message": _(
+                "There is no run with that number among your runs.")}, status_code=404)
+        return render_lab(request, forms.state_from_request(run.get("request") or {}))
+    if preset:
+        try:
+            block = simcore_presets.get_preset(preset)
+        except simcore.InvalidRequest as exc:
+            state = forms.default_state()
+            forms.apply_errors(state, exc.errors)
+            return render_lab(request, state, status_code=404)
+        return render_lab(request, forms.preset_state(preset, block))
+    return render_lab(request, forms.default_state())
+
+
+@router.post("/lab/estimate", response_class=HTMLResponse)
+async def lab_estimate(request: Request) -> HTMLResponse:
+    """"Update the estimates" without starting a run (no JavaScript needed)."""
+    form = {k: str(v) for k, v in (await request.form()).items()}
+    _request, state = forms.parse_form(form)
+    return render_lab(request, state, status_code=200 if not state.has_errors else 422)
+
+
+@router.post("/runs", response_class=HTMLResponse, response_model=None)
+async def create_run(
+    request: Request, db: DbSession, owner: CurrentOwner
+) -> HTMLResponse | RedirectResponse:
+    form = {k: str(v) for k, v in (await request.form()).items()}
+    sim_request, state = forms.parse_form(form)
+    if sim_request is None:
+        return render_lab(request, state, status_code=422)
+    try:
+        run = await simulations.create_simulation(db, owner_id=owner.id, request=sim_request)
+    except simcore.InvalidRequest as exc:
+        forms.apply_errors(state, exc.errors)
+        return render_lab(request, state, status_code=422)
+    return RedirectResponse(page_url(request, f"/runs/{run['id']}"), status_code=303)

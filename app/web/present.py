@@ -1,0 +1,128 @@
+"""How results are shown: metric labels and units, times in s and min, derivatives used."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from app.web.i18n import gettext as _
+
+# Table 2 order first (the paper's rows), then zig-zag and anything else the core adds.
+METRIC_ORDER = (
+    "transfer_m", "max_transverse_m", "min_transverse_m", "tactical_diameter_m", "advance_m",
+    "tactical_diameter_over_length", "steady_turning_radius_m",
+    "time_to_90_deg_s", "time_to_180_deg_s", "time_to_360_deg_s",
+    "first_overshoot_deg", "second_overshoot_deg", "initial_turning_time_s",
+    "time_to_second_execute_s",
+)
+
+
+def metric_labels() -> dict[str, str]:
+    return {
+        "advance_m": _("Advance"),
+        "transfer_m": _("Transfer"),
+        "tactical_diameter_m": _("Tactical diameter"),
+        "tactical_diameter_over_length": _("Tactical diameter / L"),
+        "steady_turning_radius_m": _("Steady turning radius"),
+        "max_transverse_m": _("Maximum transverse (largest y)"),
+        "min_transverse_m": _("Minimum transverse (smallest y)"),
+        "time_to_90_deg_s": _("Time to 90° heading change"),
+        "time_to_180_deg_s": _("Time to 180° heading change"),
+        "time_to_360_deg_s": _("Time to 360° heading change"),
+        "first_overshoot_deg": _("First overshoot angle"),
+        "second_overshoot_deg": _("Second overshoot angle"),
+        "initial_turning_time_s": _("Initial turning time"),
+        "time_to_second_execute_s": _("Time to second rudder execute"),
+    }
+
+
+_SUFFIX_UNITS = (
+    ("_deg_s", "°/s"), ("_m_s", "m/s"), ("_over_length", "–"), ("_deg", "°"), ("_kn", "kn"),
+    ("_m", "m"), ("_s", "s"),
+)
+
+
+def unit_of(key: str) -> str:
+    for suffix, unit in _SUFFIX_UNITS:
+        if key.endswith(suffix):
+            return unit
+    return ""
+
+
+@dataclass(frozen=True)
+class MetricRow:
+    key: str
+    label: str
+    value: Any
+    unit: str
+
+    @property
+    def is_time(self) -> bool:
+        return self.unit == "s"
+
+    @property
+    def minutes(self) -> float | None:
+        if self.is_time and isinstance(self.value, int | float):
+            return float(self.value) / 60.0
+        return None
+
+
+def humanise(key: str) -> str:
+    stem = key
+    for suffix, _unit in _SUFFIX_UNITS:
+        if stem.endswith(suffix):
+            stem = stem[: -len(suffix)]
+            break
+    return stem.replace("_", " ").capitalize()
+
+
+def metric_rows(metrics: Mapping[str, Any]) -> list[MetricRow]:
+    labels = metric_labels()
+    keys = [k for k in METRIC_ORDER if k in metrics]
+    keys += sorted(k for k in metrics if k not in METRIC_ORDER)
+    return [
+        MetricRow(key=k, label=labels.get(k, humanise(k)), value=metrics[k], unit=unit_of(k))
+        for k in keys
+    ]
+
+
+MODEL_SCALARS = ("m_prime", "Iz_prime", "xG_prime", "stability_C")
+
+
+def model_rows(model: Mapping[str, Any], overridden: Mapping[str, Any]) -> dict[str, Any]:
+    """Derivatives used and the other prime quantities, marking which the student overrode."""
+    derivatives = model.get("derivatives") or {}
+    rows = [
+        {"name": name, "value": value, "source": _("your value") if name in overridden else _("estimate")}
+        for name, value in derivatives.items()
+    ]
+    scalars = [
+        {"name": name, "value": model[name]} for name in MODEL_SCALARS if name in model
+    ]
+    extras = [
+        {"name": key, "value": value}
+        for key, value in model.items()
+        if key not in MODEL_SCALARS and key != "derivatives" and key != "name"
+        and isinstance(value, int | float) and not isinstance(value, bool)
+    ]
+    return {"derivatives": rows, "scalars": scalars, "extras": extras}
+
+
+def describe_request(request: Mapping[str, Any]) -> dict[str, Any]:
+    """A one-line summary of a run's setup for headings and the history list."""
+    ship = request.get("ship") or {}
+    manoeuvre = request.get("manoeuvre") or {}
+    from app.web.fields import kind_labels
+
+    kind = str(manoeuvre.get("kind") or "")
+    return {
+        "ship": ship.get("preset") or (
+            f"L = {ship['length_m']} m" if "length_m" in ship else _("custom ship")
+        ),
+        "kind": kind,
+        "kind_label": kind_labels().get(kind, kind.replace("_", " ")),
+        "speed_kn": manoeuvre.get("speed_kn"),
+        "rudder_deg": manoeuvre.get("rudder_deg"),
+        "heading_deg": manoeuvre.get("heading_deg"),
+    }

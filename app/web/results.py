@@ -1,0 +1,116 @@
+"""Results of one run (``/runs/{id}``) and its downloads (CSV and JSON of the series)."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+from typing import Any
+
+import simcore
+from fastapi import APIRouter, Request
+from fastapi.encoders import jsonable_encoder
+from fastapi.responses import HTMLResponse, JSONResponse, Response
+from markupsafe import Markup
+from starlette.concurrency import run_in_threadpool
+
+from app.deps import CurrentOwner, DbSession
+from app.services import simulations
+from app.web import paper
+from app.web.charts import build_chart_data, chart_labels, column_labels, sample_rows, series_keys
+from app.web.config import get_web_settings
+from app.web.i18n import gettext as _
+from app.web.present import describe_request, metric_rows, model_rows
+from app.web.templating import render
+
+router = APIRouter(include_in_schema=False)
+
+
+def json_for_script(data: Any) -> Markup:
+    """JSON safe inside <script type="application/json"> (no "</script>" or "<!--" can appear)."""
+    text = json.dumps(data, separators=(",", ":"), allow_nan=False)
+    text = text.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
+    return Markup(text)  # noqa: S704 - escaped above for the script-data context
+
+
+def not_found(request: Request) -> HTMLResponse:
+    return render(request, "error.html", {
+        "title": _("Run not found"),
+        "message": _("There is no run with that number among your runs."),
+    }, status_code=404)
+
+
+async def _fixed_step(run_request: dict[str, Any]) -> dict[str, Any] | None:
+    """The paper's 5 s explicit-step answer for the same setup (not stored: it is a comparison)."""
+    try:
+        return await run_in_threadpool(simcore.simulate, paper.fixed_step_request(run_request))
+    except simcore.InvalidRequest:
+        return None
+
+
+@router.get("/runs/{run_id}", response_class=HTMLResponse)
+async def run_page(request: Request, run_id: str, db: DbSession, owner: CurrentOwner) -> HTMLResponse:
+    run = await simulations.get_simulation(db, run_id, owner.id, include_series=True)
+    if run is None:
+        return not_found(request)
+    run_request = run.get("request") or {}
+    fixed = await _fixed_step(run_request) if paper.is_paper_setup(run_request) else None
+    chart_data = build_chart_data(run, fixed)
+    series = chart_data["series"]
+    settings = get_web_settings()
+    overridden = (run_request.get("ship") or {}).get("derivatives") or {}
+    kind = chart_data["kind"]
+    return render(request, "run.html", {
+        "nav": "runs",
+        "run": run,
+        "setup": describe_request(run_request),
+        "metrics": metric_rows(run.get("metrics") or {}),
+        "criteria": run.get("criteria") or [],
+        "warnings": run.get("warnings") or [],
+        "model": model_rows(run.get("model") or {}, overridden),
+        "chart_json": json_for_script(jsonable_encoder(chart_data)),
+        "chart_data": chart_data,
+        "labels": column_labels(),
+        "table_rows": sample_rows(series, settings.table_rows),
+        "table_keys": series_keys(series),
+        "kind": kind,
+        "paper_rows": paper.comparison_rows(run.get("metrics") or {}, (fixed or {}).get("metrics"))
+        if paper.is_paper_setup(run_request) else None,
+        "paper_explanation": paper.explanation(),
+        "fixed_step_dt_s": paper.FIXED_STEP_DT_S,
+    })
+
+
+def _download_name(run_id: str, ext: str) -> str:
+    safe = "".join(ch for ch in str(run_id) if ch.isalnum() or ch in "-_")
+    return f"shiplab-run-{safe}.{ext}"
+
+
+@router.get("/runs/{run_id}/series.csv", response_model=None)
+async def run_csv(run_id: str, db: DbSession, owner: CurrentOwner) -> Response:
+    run = await simulations.get_simulation(db, run_id, owner.id, include_series=True)
+    if run is None:
+        return Response(_("Run not found") + "\n", status_code=404, media_type="text/plain")
+    series = run.get("series") or {}
+    keys = series_keys(series)
+    out = io.StringIO()
+    writer = csv.writer(out, lineterminator="\n")
+    writer.writerow(keys)
+    n = min((len(series[k]) for k in keys), default=0)
+    for i in range(n):
+        writer.writerow([repr(float(series[k][i])) for k in keys])
+    return Response(out.getvalue(), media_type="text/csv; charset=utf-8", headers={
+        "content-disposition": f'attachment; filename="{_download_name(run_id, "csv")}"',
+        "cache-control": "no-store",
+    })
+
+
+@router.get("/runs/{run_id}/series.json", response_model=None)
+async def run_json(run_id: str, db: DbSession, owner: CurrentOwner) -> Response:
+    run = await simulations.get_simulation(db, run_id, owner.id, include_series=True)
+    if run is None:
+        return JSONResponse({"detail": "run not found"}, status_code=404)
+    return JSONResponse(jsonable_encoder(run), headers={
+        "content-disposition": f'attachment; filename="{_download_name(run_id, "json")}"',
+        "cache-control": "no-store",
+    })

@@ -1,0 +1,83 @@
+"""The Jinja2 environment of the pages: autoescape on, i18n extension, number formatting."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from jinja2 import Environment, FileSystemLoader, select_autoescape
+from starlette.requests import Request
+from starlette.responses import HTMLResponse
+from starlette.templating import Jinja2Templates
+
+from app.web import i18n
+from app.web.assets import TEMPLATES_DIR, plotly_available, static_url
+
+
+def format_number(value: Any, digits: int = 4) -> str:
+    """A number as a student reads it: ``digits`` significant figures, no float noise."""
+    if value is None:
+        return "–"
+    if isinstance(value, bool):
+        return str(value)
+    if not isinstance(value, int | float):
+        return str(value)
+    if isinstance(value, float) and not math.isfinite(value):
+        return "–"
+    if value == 0:
+        return "0"
+    magnitude = math.floor(math.log10(abs(value)))
+    decimals = max(0, digits - 1 - magnitude)
+    if abs(value) < 1e-3 or abs(value) >= 1e7:
+        return f"{value:.{digits - 1}e}"
+    return f"{value:,.{decimals}f}".replace(",", "\u202f")
+
+
+def page_url(request: Request, path: str) -> str:
+    """A link inside the lab, carrying whatever session marker a middleware asked for.
+
+    A cookieless embedding (LTI in an iframe) may set ``request.state.link_query`` (e.g.
+    ``"ls=token"``); guest mode leaves it unset and links stay plain.
+    """
+    extra = getattr(request.state, "link_query", "")
+    if not extra:
+        return path
+    return f"{path}{'&' if '?' in path else '?'}{extra}"
+
+
+def hidden_session_fields(request: Request) -> dict[str, str]:
+    """Hidden inputs every form must carry for a cookieless session (see :func:`page_url`)."""
+    fields = getattr(request.state, "form_fields", None)
+    return dict(fields) if fields else {}
+
+
+def build_environment() -> Environment:
+    env = Environment(
+        loader=FileSystemLoader(str(TEMPLATES_DIR)),
+        autoescape=select_autoescape(["html", "xml"], default_for_string=True),
+        extensions=["jinja2.ext.i18n"],
+        trim_blocks=True,
+        lstrip_blocks=True,
+    )
+    env.install_gettext_callables(i18n.gettext, i18n.ngettext, newstyle=True)  # type: ignore[attr-defined]
+    env.filters["num"] = format_number
+    env.globals["static_url"] = static_url
+    env.globals["plotly_available"] = plotly_available
+    env.globals["page_url"] = page_url
+    env.globals["hidden_session_fields"] = hidden_session_fields
+    env.globals["current_locale"] = i18n.current_locale
+    return env
+
+
+templates = Jinja2Templates(env=build_environment())
+
+
+def render(
+    request: Request, name: str, context: dict[str, Any] | None = None, status_code: int = 200
+) -> HTMLResponse:
+    i18n.activate(i18n.negotiate_locale(request.headers.get("accept-language")))
+    response = templates.TemplateResponse(
+        request, name, context or {}, status_code=status_code
+    )
+    response.headers.setdefault("cache-control", "no-store")
+    return response

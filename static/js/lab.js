@@ -1,0 +1,38 @@
+/* Lab form enhancements. The form works without this file; with it, fields that the chosen
+   manoeuvre does not use are hidden, the run button says that the run
+   is going and a page with errors moves focus to their summary. (Choosing a ship does not navigate by
+   itself: a change of context on input would surprise keyboard users; the Load button does it.) */
+(function () {
+  "use strict";
+
+  function showFieldsFor(kind) {
+    document.querySelectorAll("#lab-form [data-only-for]").forEach(function (el) {
+      var kinds = el.getAttribute("data-only-for").split(" ");
+      var used = kinds.indexOf(kind) >= 0;
+      el.hidden = !used;
+      el.querySelectorAll("input, select").forEach(function (input) { input.disabled = !used; });
+    });
+  }
+
+  function init() {
+    var form = document.getElementById("lab-form");
+    if (!form) { return; }
+    var kind = document.getElementById("f-manoeuvre-kind");
+    if (kind) {
+      showFieldsFor(kind.value);
+      kind.addEventListener("change", function () { showFieldsFor(kind.value); });
+    }
+    form.addEventListener("submit", function (event) {
+      var submitter = event.submitter;
+      if (submitter && submitter.id === "run-button") {
+        var status = document.getElementById("run-status");
+        if (status) { status.textContent = status.getAttribute("data-running") || "Running…"; }
+        window.setTimeout(function () { submitter.disabled = true; }, 0);
+      }
+    });
+    var errors = document.getElementById("form-errors");
+    if (errors) { errors.focus(); }
+  }
+
+  if (document.readyState === "loading") { document.addEventListener("DOMContentLoaded", init); } else { init(); }
+})();
