@@ -43,6 +43,15 @@ def install(app: FastAPI) -> None:
         return Response(body, media_type=media_type,
                         headers={"Cache-Control": "public, max-age=3600"})
 
+    from app.lti.platforms import cached_platforms
+    from app.web.security import add_frame_ancestor_source
+
+    def platform_origins() -> list[str]:
+        # Registered platforms may frame the tool (CSP frame-ancestors), read per response.
+        with runtime.factory() as db:
+            return sorted({p.origin for p in cached_platforms(db, runtime.lti.platform_cache_s)})
+
+    add_frame_ancestor_source(app, platform_origins)
     tokens = LaunchTokens(str(runtime.settings.secret_key), runtime.lti.launch_token_ttl_s)
     app.add_middleware(LaunchTokenMiddleware, tokens=tokens)
     app.add_middleware(OutboxStarterMiddleware, runtime=runtime)

@@ -15,7 +15,7 @@ from app.grading import list_assignments
 from app.lti.deps import InstructorLaunch
 from app.lti.identity import ASSIGNMENT_PARAM, POLICIES
 from app.lti.launch import LaunchRefused, restore_launch
-from app.lti.render import refused, render
+from app.lti.render import page_csp, refused, render
 from app.lti.runtime import get_runtime
 
 router = APIRouter(tags=["lti"])
@@ -102,5 +102,14 @@ async def deep_link_response(
         jwt_value, return_url, _ = await run_in_threadpool(build)
     except LaunchRefused as exc:
         return refused(exc.message, exc.status)
-    return render("deep_link_return.html", title="Returning to the course",
+    page = render("deep_link_return.html", title="Returning to the course",
                   return_url=return_url, jwt=jwt_value)
+    page.headers["Content-Security-Policy"] = page_csp(request, form_action=(_origin(return_url),))
+    return page
+
+
+def _origin(url: str) -> str:
+    from urllib.parse import urlparse
+
+    parsed = urlparse(url)
+    return f"{parsed.scheme}://{parsed.netloc}"

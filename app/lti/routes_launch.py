@@ -20,7 +20,7 @@ from app.lti.launch import (
     restore_launch,
     validate_launch,
 )
-from app.lti.render import refused, render
+from app.lti.render import inline_script_hashes, page_csp, refused, render
 from app.lti.runtime import LtiRuntime, get_runtime
 from app.lti.session import TOKEN_COOKIE, LaunchSession, add_token
 
@@ -46,7 +46,11 @@ async def lti_login(request: Request, rt: Runtime) -> Response:
     except LaunchRefused as exc:
         return refused(exc.message, exc.status)
     if result.check_cookies_html is not None:
-        return result.cookies.apply(Response(result.check_cookies_html, media_type="text/html"))
+        page = Response(result.check_cookies_html, media_type="text/html")
+        page.headers["Content-Security-Policy"] = page_csp(
+            request, script_hashes=inline_script_hashes(result.check_cookies_html))
+        page.headers["Cache-Control"] = "no-store"
+        return result.cookies.apply(page)
     if result.storage_target and result.binding:
         page = render("login_storage.html", title="Connecting", auth_url=result.auth_url,
                       state=result.state, binding=result.binding,

@@ -99,6 +99,11 @@ class LaunchTokenMiddleware:
         state["owner_id"] = session.owner_id
         state["lti"] = session
         state["lti_token"] = token
+        # The token script is injected into HTML below; ask inner layers for an uncompressed
+        # body (GZip sits inside this middleware).
+        scope = dict(scope)
+        scope["headers"] = [(k, v) for k, v in scope.get("headers", [])
+                            if k != b"accept-encoding"]
         await self.app(scope, receive, _Rewriter(send, token, scope))
 
 

@@ -1,0 +1,133 @@
+"""A scripted browser for LTI flows over real HTTP (httpx), and the tool/platform pair.
+
+httpx's cookie jar never sends ``Secure`` cookies over plain http, while browsers do for
+loopback hosts; the tool's cookies are ``Secure``, so this client keeps cookies itself, per host,
+like Chromium does on 127.0.0.1.
+"""
+
+from __future__ import annotations
+
+import html
+import os
+import re
+import subprocess
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from urllib.parse import parse_qs, urljoin, urlparse
+
+import httpx
+
+from tests.support.lti_platform import LaunchSpec, TestPlatform
+from tests.support.server import LiveServer
+
+INPUT_RE = re.compile(r'<input[^>]*name="([^"]+)"[^>]*value="([^"]*)"', re.I)
+FORM_RE = re.compile(r'<form[^>]*action="([^"]+)"', re.I)
+
+
+@dataclass
+class Browser:
+    cookies: dict[str, dict[str, str]] = field(default_factory=dict)
+    client: httpx.Client = field(default_factory=lambda: httpx.Client(timeout=30.0))
+    keep_cookies: bool = True
+    headers: dict[str, str] = field(default_factory=dict)
+
+    def _cookie_header(self, url: str) -> dict[str, str]:
+        jar = self.cookies.get(urlparse(url).netloc, {})
+        return {"cookie": "; ".join(f"{k}={v}" for k, v in jar.items())} if jar else {}
+
+    def _store(self, response: httpx.Response) -> None:
+        if not self.keep_cookies:
+            return
+        host = response.request.url.netloc.decode()
+        for raw in response.headers.get_list("set-cookie"):
+            name, _, rest = raw.partition("=")
+            self.cookies.setdefault(host, {})[name.strip()] = rest.split(";", 1)[0]
+
+    def request(self, method: str, url: str, **kwargs: object) -> httpx.Response:
+        headers = {**self.headers, **self._cookie_header(url),
+                   **(kwargs.pop("headers", None) or {})}  # type: ignore[dict-item]
+        response = self.client.request(method, url, headers=headers, **kwargs)  # type: ignore[arg-type]
+        self._store(response)
+        return response
+
+    def get(self, url: str, **kwargs: object) -> httpx.Response:
+        return self.request("GET", url, **kwargs)
+
+    def post(self, url: str, **kwargs: object) -> httpx.Response:
+        return self.request("POST", url, **kwargs)
+
+    def follow(self, response: httpx.Response, limit: int = 10) -> httpx.Response:
+        while response.status_code in (301, 302, 303, 307) and limit:
+            url = urljoin(str(response.request.url), response.headers["location"])
+            response = self.get(url)
+            limit -= 1
+        return response
+
+
+def form_fields(page: str) -> tuple[str, dict[str, str]]:
+    action = html.unescape(FORM_RE.search(page).group(1))  # type: ignore[union-attr]
+    return action, {k: html.unescape(v) for k, v in INPUT_RE.findall(page)}
+
+
+@dataclass
+class LoginStep:
+    auth_url: str
+    state: str
+    nonce: str
+
+
+def login(browser: Browser, platform: TestPlatform, spec: LaunchSpec) -> LoginStep:
+    """Platform launch link -> tool login -> redirect to the platform's auth endpoint."""
+    start = browser.get(platform.launch_url(spec))
+    assert start.status_code == 302, start.text
+    tool_login = browser.get(start.headers["location"])
+    assert tool_login.status_code == 302, tool_login.text
+    auth_url = tool_login.headers["location"]
+    query = parse_qs(urlparse(auth_url).query)
+    return LoginStep(auth_url, query["state"][0], query["nonce"][0])
+
+
+def authorize(browser: Browser, step: LoginStep) -> tuple[str, dict[str, str]]:
+    page = browser.get(step.auth_url)
+    assert page.status_code == 200, page.text
+    return form_fields(page.text)
+
+
+def launch(browser: Browser, platform: TestPlatform, spec: LaunchSpec) -> httpx.Response:
+    """A whole genuine launch; returns the tool's answer to the launch POST (303 on success)."""
+    step = login(browser, platform, spec)
+    action, fields = authorize(browser, step)
+    return browser.post(action, data=fields)
+
+
+def token_of(location: str) -> str:
+    return parse_qs(urlparse(location).query)["lt"][0]
+
+
+def shiplab(server: LiveServer, *args: str) -> subprocess.CompletedProcess[str]:
+    env = dict(os.environ)
+    env.update({"SHIPLAB_DATA_DIR": str(server.data_dir),
+                "SHIPLAB_DATABASE_URL": f"sqlite:///{server.data_dir / 'shiplab.db'}",
+                **server.env})
+    return subprocess.run([sys.executable, "-m", "app.cli", *args], env=env, text=True,
+                          capture_output=True, timeout=60, cwd=Path(__file__).parents[3])
+
+
+@dataclass
+class Pair:
+    tool: LiveServer
+    platform: TestPlatform
+
+
+def start_pair(data_dir: Path, host: str = "127.0.0.1", register: bool = True,
+               env: dict[str, str] | None = None) -> Pair:
+    tool = LiveServer(data_dir=data_dir, env=dict(env or {}))
+    platform = TestPlatform(host=host)
+    platform.set_tool(tool.url)
+    platform.start()
+    tool.start()
+    if register:
+        result = shiplab(tool, "platforms", "add", *platform.cli_args())
+        assert result.returncode == 0, result.stdout + result.stderr
+    return Pair(tool, platform)

@@ -1,0 +1,79 @@
+"""End to end with the lti1p3platform test platform: login -> launch -> run -> grade -> AGS."""
+
+from __future__ import annotations
+
+import time
+
+import httpx
+
+from tests.app.lti.flow import Browser, Pair, launch, token_of
+from tests.support.lti_platform import INSTRUCTOR, LEARNER, LaunchSpec
+
+PAPER_RUN = {"ship": {"preset": "paper-table1"},
+             "manoeuvre": {"kind": "turning_circle", "speed_kn": 25, "rudder_deg": -35},
+             "model": "linear"}
+
+
+def wait_for(predicate, timeout_s: float = 20.0):  # type: ignore[no-untyped-def]
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(0.1)
+    raise AssertionError("condition not reached in time")
+
+
+def test_student_launch_run_grade_and_score_reaches_platform(pair: Pair) -> None:
+    platform, tool = pair.platform, pair.tool
+    platform.add_lineitem("course-1", {"label": "Turning circle", "scoreMaximum": 10,
+                                       "resourceLinkId": "link-e2e", "resourceId":
+                                       "paper-turning-circle"})
+    spec = LaunchSpec(user_id="stud-e2e", roles=[LEARNER], resource_link_id="link-e2e",
+                      name="Ada Student", email="ada@example.org",
+                      custom={"shiplab_assignment": "paper-turning-circle",
+                              "shiplab_score_maximum": "10"})
+    browser = Browser()
+    answer = launch(browser, platform, spec)
+    assert answer.status_code == 303, answer.text
+    location = answer.headers["location"]
+    assert location.startswith(f"{tool.url}/lti/assignment?")
+    token = token_of(location)
+
+    page = browser.get(location)
+    assert page.status_code == 200
+    assert "Turning circle of the paper" in page.text and "Ada Student" in page.text
+
+    # A run in the lab, owned by the LTI identity (token header, no cookie).
+    run = httpx.post(f"{tool.url}/api/v1/simulations", json=PAPER_RUN,
+                     headers={"X-ShipLab-Launch": token}, timeout=30)
+    assert run.status_code == 201, run.text
+    metrics = run.json()["metrics"]
+    mine = httpx.get(f"{tool.url}/api/v1/simulations", headers={"X-ShipLab-Launch": token})
+    assert [r["id"] for r in mine.json()["items"]] == [run.json()["id"]]
+
+    # Submit the answers read from that run: graded, recorded, score posted over AGS.
+    form = {"answer.advance_m": str(metrics["advance_m"]),
+            "answer.transfer_m": str(metrics["transfer_m"]),
+            "answer.tactical_diameter_m": str(metrics["tactical_diameter_m"] * 1.5)}
+    submitted = browser.post(f"{tool.url}/lti/assignment?lt={token}", data=form)
+    assert submitted.status_code == 303, submitted.text
+    feedback = browser.follow(submitted)
+    assert "Attempt 1" in feedback.text and "67 %" in feedback.text
+
+    score = wait_for(lambda: [s for s in platform.scores if s["userId"] == "stud-e2e"])
+    assert score[0]["scoreGiven"] == 6.6667 and score[0]["scoreMaximum"] == 10
+    assert score[0]["gradingProgress"] == "FullyGraded"
+    assert score[0]["activityProgress"] == "Submitted"
+    assert score[0]["lineitem"] == platform.lineitem_for_link("link-e2e")["id"]
+
+    # Instructor sees the run, the grade with its delivery status, and can export CSV.
+    teacher = Browser()
+    answer = launch(teacher, platform, LaunchSpec(user_id="teach-1", roles=[INSTRUCTOR],
+                                                  resource_link_id="link-e2e"))
+    assert answer.status_code == 303 and "/lti/dashboard?" in answer.headers["location"]
+    dashboard = teacher.get(answer.headers["location"])
+    assert dashboard.status_code == 200
+    assert "Ada Student" in dashboard.text and "sent" in dashboard.text
+    csv_text = teacher.get(f"{tool.url}/lti/dashboard.csv?lt={token_of(answer.headers['location'])}")
+    assert "stud-e2e" in csv_text.text and "66.7" in csv_text.text
