@@ -23,7 +23,7 @@ def install(app: FastAPI) -> None:
     )
     from app.lti.outbox import OutboxStarterMiddleware
     from app.lti.session import LAUNCH_TOKEN_JS, LaunchTokenMiddleware, LaunchTokens
-    from app.lti.static_assets import AUTOSUBMIT_JS, LTI_CSS, PLATFORM_STORAGE_JS
+    from app.lti.static_assets import AUTOSUBMIT_JS, LTI_CSS, PLATFORM_STORAGE_JS, REGISTRATION_CLOSE_JS
 
     runtime = build_runtime(app)
     for module in (routes_launch, routes_deep_link, routes_learner, routes_instructor,
@@ -33,6 +33,7 @@ def install(app: FastAPI) -> None:
     assets = {"launch-token.js": (LAUNCH_TOKEN_JS, "text/javascript"),
               "platform-storage.js": (PLATFORM_STORAGE_JS, "text/javascript"),
               "autosubmit.js": (AUTOSUBMIT_JS, "text/javascript"),
+              "registration-close.js": (REGISTRATION_CLOSE_JS, "text/javascript"),
               "lti.css": (LTI_CSS, "text/css")}
 
     @app.get("/lti/static/{name}", include_in_schema=False)

@@ -103,7 +103,7 @@ def upsert_link(db: Session, platform_id: int, course_id: int | None,
 
 
 def open_session(db: Session, platform_id: int, claims: dict[str, Any],
-                 launch_id: str) -> LaunchSession:
+                 launch_id: str) -> tuple[LaunchSession, LtiLink | None]:
     roles = list(claims.get(CLAIM + "roles") or [])
     context = claims.get(CLAIM + "context") or {}
     name = claims.get("name") or " ".join(
@@ -114,7 +114,8 @@ def open_session(db: Session, platform_id: int, claims: dict[str, Any],
         email=claims.get("email"), roles=roles,
         context_title=context.get("title") or context.get("label"))
     link = upsert_link(db, platform_id, course.id, claims)
-    return LaunchSession(owner_id=owner.id, course_id=course.id,
-                         role="instructor" if is_instructor(roles) else "learner",
-                         platform_id=platform_id, link_id=link.id if link else None,
-                         launch_id=launch_id)
+    session = LaunchSession(owner_id=owner.id, course_id=course.id,
+                            role="instructor" if is_instructor(roles) else "learner",
+                            platform_id=platform_id, link_id=link.id if link else None,
+                            launch_id=launch_id)
+    return session, link

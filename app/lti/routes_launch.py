@@ -66,17 +66,21 @@ def _finish(rt: LtiRuntime, launch: ShipLabMessageLaunch, base_url: str) -> str:
     """Open the session of a validated launch; returns where to send the browser (303)."""
     claims = dict(launch.get_launch_data())
     with rt.factory() as db:
-        session = open_session(db, launch.platform.id, claims, launch.get_launch_id())
+        session, link = open_session(db, launch.platform.id, claims, launch.get_launch_id())
+        has_assignment = bool(link and link.assignment_id)
     token = request_tokens(rt).issue(session)
-    return add_token(base_url + landing_path(session, launch.is_deep_link_launch()), token)
+    path = landing_path(session, launch.is_deep_link_launch(), has_assignment)
+    return add_token(base_url + path, token)
 
 
-def landing_path(session: LaunchSession, deep_link: bool) -> str:
+def landing_path(session: LaunchSession, deep_link: bool, has_assignment: bool) -> str:
+    """Deep Linking -> the picker; instructors -> the course dashboard; learners -> their
+    assignment, or the lab itself for a plain link."""
     if deep_link:
         return "/lti/deep-link"
     if session.is_instructor:
         return "/lti/dashboard"
-    if session.link_id is not None:
+    if has_assignment:
         return "/lti/assignment"
     return "/"
 

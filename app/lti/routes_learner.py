@@ -118,7 +118,16 @@ async def submit_attempt(request: Request, db: DbSession, session: Launch) -> Re
     if state.closed_reason:
         return _page(request, db, session, link, assignment, values=form, status_code=409,
                      refused=state.closed_reason)
-    result = await run_in_threadpool(grade, assignment, submission)
+    import simcore
+
+    try:
+        result = await run_in_threadpool(grade, assignment, submission)
+    except simcore.InvalidRequest as exc:
+        # The assignment itself cannot be simulated (e.g. a manoeuvre the core lacks): say so,
+        # record nothing, post nothing.
+        reasons = "; ".join(e.get("msg", "") for e in exc.errors) or str(exc)
+        return _page(request, db, session, link, assignment, values=form, status_code=422,
+                     refused=f"This assignment cannot be graded right now: {reasons}")
     owner = repo.get_owner(db, session.owner_id)
     assert owner is not None
     body = asdict(result)

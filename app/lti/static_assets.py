@@ -74,3 +74,8 @@ document.querySelectorAll("form[id^=lti-]").forEach(function (f) {
   if (!f.hidden) { f.submit(); }
 });
 """
+
+REGISTRATION_CLOSE_JS = """
+// LTI Dynamic Registration: tell the LMS that registration finished (it closes the frame/window).
+(window.opener || window.parent).postMessage({subject: "org.imsglobal.lti.close"}, "*");
+"""

@@ -1,0 +1,152 @@
+"""LTI Advantage round trips with the test platform: Deep Linking, NRPS roster, AGS outbox."""
+
+from __future__ import annotations
+
+import re
+import time
+from typing import Any
+
+from tests.app.lti.flow import Browser, Pair, form_fields, launch, token_of
+from tests.support.lti_platform import INSTRUCTOR, LEARNER, LaunchSpec, Member
+
+
+def wait_for(predicate, timeout_s: float = 20.0):  # type: ignore[no-untyped-def]
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(0.1)
+    raise AssertionError("condition not reached in time")
+
+
+def deep_link(pair: Pair, chosen: list[str], **options: str) -> list[dict[str, Any]]:
+    teacher = Browser()
+    answer = launch(teacher, pair.platform, LaunchSpec(
+        user_id="dl-teacher", roles=[INSTRUCTOR], resource_link_id="dl-request", deep_link=True))
+    assert answer.status_code == 303 and "/lti/deep-link?" in answer.headers["location"]
+    picker = teacher.get(answer.headers["location"])
+    assert picker.status_code == 200
+    for assignment_id in ("paper-turning-circle", "zigzag-10-10-imo", "rudder-area-design-td4l"):
+        assert f'value="{assignment_id}"' in picker.text
+    token = token_of(answer.headers["location"])
+    response = teacher.post(f"{pair.tool.url}/lti/deep-link?lt={token}",
+                            data={"assignment": chosen, **options})
+    assert response.status_code == 200, response.text
+    action, fields = form_fields(response.text)
+    assert action == f"{pair.platform.url}/deep-link-return"
+    before = len(pair.platform.deep_link_items)
+    accepted = teacher.post(action, data={"JWT": fields["JWT"]})
+    assert accepted.status_code == 200, accepted.text
+    return pair.platform.deep_link_items[before:]
+
+
+def test_deep_linking_round_trip_then_students_use_the_link(pair: Pair) -> None:
+    items = deep_link(pair, ["paper-turning-circle", "rudder-area-design-td4l"],
+                      policy="last", max_attempts="2", score_maximum="20")
+    assert [i["type"] for i in items] == ["ltiResourceLink", "ltiResourceLink"]
+    zigzag = items[0]  # the turning-circle item
+    assert zigzag["custom"]["shiplab_assignment"] == "paper-turning-circle"
+    assert zigzag["custom"]["shiplab_policy"] == "last"
+    assert zigzag["custom"]["shiplab_max_attempts"] == "2"
+    assert zigzag["lineItem"]["scoreMaximum"] == 20
+    assert zigzag["url"] == f"{pair.tool.url}/lti/launch"
+    lineitem = pair.platform.lineitem_for_link(zigzag["_resource_link_id"])
+    assert lineitem is not None and lineitem["label"].startswith("Turning circle")
+
+    # A student opens the new link: the platform sends the custom parameters back.
+    student = Browser()
+    spec = LaunchSpec(user_id="dl-student", roles=[LEARNER], name="Zig Student",
+                      resource_link_id=zigzag["_resource_link_id"], custom=zigzag["custom"])
+    answer = launch(student, pair.platform, spec)
+    assert answer.status_code == 303
+    page = student.get(answer.headers["location"])
+    assert "Turning circle" in page.text and "attempts used 0 of 2" in page.text
+    token = token_of(answer.headers["location"])
+    url = f"{pair.tool.url}/lti/assignment?lt={token}"
+    bad = student.post(url, data={"answer.advance_m": "lots"})
+    assert bad.status_code == 422 and "Enter a number" in bad.text and "Required." in bad.text
+    for guess in ("1.0", "2.0"):
+        done = student.post(url, data={"answer.advance_m": guess, "answer.transfer_m": guess,
+                                       "answer.tactical_diameter_m": guess})
+        assert done.status_code == 303, done.text[-3000:]
+    third = student.post(url, data={"answer.advance_m": "3", "answer.transfer_m": "3",
+                                    "answer.tactical_diameter_m": "3"})
+    assert third.status_code == 409 and "All 2 attempts are used" in third.text
+    scores = wait_for(lambda: [s for s in pair.platform.scores if s["userId"] == "dl-student"])
+    assert scores[-1]["lineitem"] == lineitem["id"]
+    assert scores[-1]["scoreMaximum"] == 20
+    final = wait_for(lambda: [s for s in pair.platform.scores if s["userId"] == "dl-student"
+                              and s["activityProgress"] == "Completed"])
+    assert final[-1]["comment"].startswith("Attempt 2")
+
+
+def test_nrps_roster_on_the_instructor_dashboard(pair: Pair) -> None:
+    pair.platform.members = [
+        Member("r-1", "Rita Roster", "rita@example.org", [LEARNER]),
+        Member("r-2", "Sam Sailor", "sam@example.org", [LEARNER]),
+        Member("r-3", "Tess Teacher", "tess@example.org", [INSTRUCTOR]),
+    ]
+    teacher = Browser()
+    answer = launch(teacher, pair.platform, LaunchSpec(
+        user_id="nrps-teacher", roles=[INSTRUCTOR], resource_link_id="nrps-link"))
+    dashboard = teacher.get(answer.headers["location"])
+    assert dashboard.status_code == 200
+    roster = dashboard.text.split('id="roster-table"')[1].split("</table>")[0]
+    # three members over two pages (the platform pages by 2, with a Link rel="next")
+    assert [n for n in ("Rita Roster", "Sam Sailor", "Tess Teacher") if n in roster] == [
+        "Rita Roster", "Sam Sailor", "Tess Teacher"]
+    assert "Instructor" in roster
+
+
+def test_learner_cannot_open_instructor_pages(pair: Pair) -> None:
+    student = Browser()
+    answer = launch(student, pair.platform, LaunchSpec(user_id="curious", roles=[LEARNER],
+                                                       resource_link_id="plain-link"))
+    assert answer.status_code == 303
+    assert answer.headers["location"].startswith(f"{pair.tool.url}/?")  # the lab itself
+    token = token_of(answer.headers["location"])
+    for path in ("/lti/dashboard", "/lti/dashboard.csv", "/lti/deep-link"):
+        assert student.get(f"{pair.tool.url}{path}?lt={token}").status_code == 403
+    # the partitioned session cookie is the same learner token
+    assert student.get(f"{pair.tool.url}/lti/dashboard").status_code == 403
+    stranger = Browser()
+    assert stranger.get(f"{pair.tool.url}/lti/dashboard").status_code == 401
+    tampered = token[:-2] + ("aa" if not token.endswith("aa") else "bb")
+    assert stranger.get(f"{pair.tool.url}/lti/dashboard?lt={tampered}").status_code == 401
+
+
+def test_outbox_retries_until_the_lms_is_back_and_shows_status(pair: Pair) -> None:
+    platform = pair.platform
+    platform.add_lineitem("course-1", {"label": "Design", "scoreMaximum": 100,
+                                       "resourceLinkId": "outbox-link"})
+    spec = LaunchSpec(user_id="outbox-student", roles=[LEARNER], resource_link_id="outbox-link",
+                      name="Otto Outbox", custom={"shiplab_assignment": "rudder-area-design-td4l"})
+    student = Browser()
+    answer = launch(student, platform, spec)
+    token = token_of(answer.headers["location"])
+    requests_before = len(platform.score_requests)
+    platform.fail_next_scores = 100  # the gradebook is down
+    done = student.post(f"{pair.tool.url}/lti/assignment?lt={token}",
+                        data={"design.ship.rudder_area_m2": "20"})
+    assert done.status_code == 303
+
+    teacher = Browser()
+    t_answer = launch(teacher, platform, LaunchSpec(user_id="outbox-teacher", roles=[INSTRUCTOR],
+                                                    resource_link_id="outbox-link"))
+    dash_url = t_answer.headers["location"]
+    # after max tries (3, fast back-off in tests) the row is marked failed, with the error shown
+    page = wait_for(lambda: (lambda p: p if "outbox-failed" in p.text else None)(
+        teacher.get(dash_url)))
+    assert "503" in page.text and "Otto Outbox" in page.text
+    assert len(platform.score_requests) - requests_before == 3
+    assert not [s for s in platform.scores if s["userId"] == "outbox-student"]
+
+    platform.fail_next_scores = 0  # back up; the instructor retries
+    retry_path = re.search(r'action="(/lti/dashboard/outbox/\d+/retry)"', page.text).group(1)
+    retried = teacher.post(f"{pair.tool.url}{retry_path}?lt={token_of(dash_url)}")
+    assert retried.status_code == 303
+    score = wait_for(lambda: [s for s in platform.scores if s["userId"] == "outbox-student"])
+    assert score[0]["scoreGiven"] in (0.0, 100.0)
+    page = wait_for(lambda: (lambda p: p if "outbox-sent" in p.text else None)(
+        teacher.get(dash_url)))
