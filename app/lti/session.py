@@ -99,6 +99,10 @@ class LaunchTokenMiddleware:
         state["owner_id"] = session.owner_id
         state["lti"] = session
         state["lti_token"] = token
+        # The lab's templates append this to their links and form actions (app.web.templating).
+        state["link_query"] = f"{TOKEN_PARAM}={token}"
+        # ... and carry these as hidden inputs (a GET form drops its action's query string).
+        state["form_fields"] = {TOKEN_PARAM: token}
         # The token script is injected into HTML below; ask inner layers for an uncompressed
         # body (GZip sits inside this middleware).
         scope = dict(scope)
@@ -162,16 +166,28 @@ LAUNCH_TOKEN_JS = r"""
     try {
       var u = new URL(url, window.location.href);
       if (u.origin !== window.location.origin) { return url; }
+      if (u.searchParams.get("lt") === token) { return url; }
       u.searchParams.set("lt", token);
       return u.toString();
     } catch (e) { return url; }
   }
   function patch(root) {
     root.querySelectorAll("a[href]").forEach(function (a) {
-      if (!a.getAttribute("href").startsWith("#")) { a.href = withToken(a.href); }
+      var href = a.getAttribute("href");
+      if (href.startsWith("#")) { return; }
+      var patched = withToken(href);
+      if (patched !== href) { a.setAttribute("href", patched); }
     });
+    // getAttribute/setAttribute: a control named "action" would shadow form.action.
     root.querySelectorAll("form").forEach(function (f) {
-      f.action = withToken(f.action || window.location.href);
+      var action = f.getAttribute("action") || window.location.href;
+      var patched = withToken(action);
+      if (patched !== action) { f.setAttribute("action", patched); }
+    });
+    root.querySelectorAll("[formaction]").forEach(function (b) {
+      var action = b.getAttribute("formaction");
+      var patched = withToken(action);
+      if (patched !== action) { b.setAttribute("formaction", patched); }
     });
   }
   patch(document);

@@ -1,0 +1,144 @@
+"""A real browser (Debian Chromium via Playwright) launching ShipLab inside an iframe of an LMS
+page on another site, with third-party cookies blocked.
+
+The LMS (test platform) is served on 127.0.0.2 and the tool on 127.0.0.1: two different sites
+(IP hosts have no registrable domain), both loopback. Chromium blocks unpartitioned third-party
+cookies by default; to show that the launch does not depend on any cookie surviving in the frame,
+the tool's ``Set-Cookie`` headers are also removed from every response loaded in a sub-frame
+(what a browser dropping partitioned cookies too would do). Two paths:
+
+- the LMS offers LTI platform storage (postMessage ``lti.put_data``/``lti.get_data``): the lab
+  opens in the iframe;
+- it does not: pylti1p3's cookie check offers "open in a new window", and the lab opens there.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+from tests.app.lti.flow import Pair, start_pair
+from tests.support.lti_platform import LEARNER, LaunchSpec
+
+CHROMIUM = "/usr/bin/chromium"
+ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+        "--disable-component-update", "--disable-sync", "--no-first-run"]
+
+pytestmark = pytest.mark.skipif(not os.path.exists(CHROMIUM),
+                                reason="Debian chromium missing (apt-get install -y chromium)")
+
+
+@pytest.fixture(scope="module")
+def cross_site(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Pair]:
+    started = start_pair(tmp_path_factory.mktemp("browser") / "var", host="127.0.0.2")
+    try:
+        yield started
+    finally:
+        started.tool.stop()
+        started.platform.stop()
+
+
+@pytest.fixture(scope="module")
+def browser() -> Iterator[object]:
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as playwright:
+        chromium = playwright.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+        try:
+            yield chromium
+        finally:
+            chromium.close()
+
+
+def strip_frame_cookies(context: object, tool_url: str) -> list[str]:
+    """Drop Set-Cookie from every tool response shown in a sub-frame; returns what was dropped."""
+    dropped: list[str] = []
+
+    def handle(route) -> None:  # type: ignore[no-untyped-def]
+        request = route.request
+        try:
+            framed = request.frame.parent_frame is not None
+        except Exception:  # noqa: BLE001 - a new window's first request has no frame yet
+            framed = False
+        if not framed:
+            route.continue_()
+            return
+        response = route.fetch(max_redirects=0)
+        headers = {k: v for k, v in response.headers.items() if k.lower() != "set-cookie"}
+        if len(headers) != len(response.headers):
+            dropped.append(request.url)
+        route.fulfill(response=response, headers=headers)
+
+    context.route(f"{tool_url}/**", handle)  # type: ignore[attr-defined]
+    return dropped
+
+
+def assignment_spec(user: str) -> LaunchSpec:
+    return LaunchSpec(user_id=user, roles=[LEARNER], resource_link_id=f"browser-{user}",
+                      name=f"Browser {user}", custom={"shiplab_assignment": "paper-turning-circle"})
+
+
+def test_iframe_launch_uses_platform_storage_without_cookies(cross_site: Pair, browser) -> None:  # type: ignore[no-untyped-def]
+    tool, platform = cross_site.tool, cross_site.platform
+    context = browser.new_context()
+    dropped = strip_frame_cookies(context, tool.url)
+    page = context.new_page()
+    hint = platform.launch_url(assignment_spec("ps")).split("hint=")[1]
+    page.goto(f"{platform.url}/course?hint={hint}&storage=1")
+    frame = page.frame_locator("#tool")
+    frame.locator("h1").filter(has_text="Turning circle").wait_for(timeout=20000)
+    inner = page.frame("tool")
+    assert inner is not None and "/lti/assignment" in inner.url
+    content = inner.content()
+    assert "State not found" not in content and "Browser ps" in content
+    assert dropped, "the tool tried to set cookies in the frame and they were dropped"
+    # third-party cookies really are unavailable in this frame
+    assert inner.evaluate("() => { document.cookie = 'probe=1; SameSite=None; Secure';"
+                          " return document.cookie.includes('probe'); }") is False
+
+    # the lab opens from the assignment page, still as this student (token, not cookie)
+    frame.locator("a", has_text="Lab").first.click()
+    frame.locator("#lab-form").wait_for(timeout=20000)
+    frame.locator("#preset-select").select_option("paper-table1")
+    frame.locator("#preset-load").click()  # a GET form: the token rides in a hidden input
+    frame.locator("#preset-select option[value=paper-table1][selected]").wait_for(
+        state="attached", timeout=20000)
+    frame.locator("#run-button").click()
+    deadline = time.monotonic() + 30
+    while "/runs/" not in (page.frame("tool").url if page.frame("tool") else ""):
+        assert time.monotonic() < deadline, (page.frame("tool").url,
+                                             page.frame("tool").content()[:3000])
+        page.wait_for_timeout(100)
+    inner = page.frame("tool")
+    assert inner is not None and "lt=" in inner.url
+    import sqlite3
+
+    with sqlite3.connect(tool.data_dir / "shiplab.db") as db:
+        owners = db.execute("select o.user_id from runs r join owners o on o.id = r.owner_id"
+                            ).fetchall()
+    assert ("ps",) in owners
+    context.close()
+
+
+def test_without_platform_storage_the_new_window_fallback_works(cross_site: Pair,  # type: ignore[no-untyped-def]
+                                                               browser) -> None:
+    tool, platform = cross_site.tool, cross_site.platform
+    context = browser.new_context()
+    strip_frame_cookies(context, tool.url)
+    page = context.new_page()
+    hint = platform.launch_url(assignment_spec("nw")).split("hint=")[1]
+    page.goto(f"{platform.url}/course?hint={hint}&storage=0")
+    frame = page.frame_locator("#tool")
+    link = frame.locator("#lti1p3-new-tab-link")
+    link.wait_for(timeout=20000)
+    with context.expect_page() as popup_info:
+        link.click()
+    popup = popup_info.value
+    popup.locator("h1").filter(has_text="Turning circle").wait_for(timeout=20000)
+    assert "/lti/assignment" in popup.url
+    assert "State not found" not in popup.content() and "Browser nw" in popup.content()
+    context.close()
