@@ -21,11 +21,18 @@ def install(app: FastAPI) -> None:
         routes_learner,
         routes_registration,
     )
+    from app.lti.deps import LtiPageError, render_page_error
     from app.lti.outbox import OutboxStarterMiddleware
     from app.lti.session import LAUNCH_TOKEN_JS, LaunchTokenMiddleware, LaunchTokens
-    from app.lti.static_assets import AUTOSUBMIT_JS, LTI_CSS, PLATFORM_STORAGE_JS, REGISTRATION_CLOSE_JS
+    from app.lti.static_assets import (
+        AUTOSUBMIT_JS,
+        LTI_CSS,
+        PLATFORM_STORAGE_JS,
+        REGISTRATION_CLOSE_JS,
+    )
 
     runtime = build_runtime(app)
+    app.add_exception_handler(LtiPageError, render_page_error)
     for module in (routes_launch, routes_deep_link, routes_learner, routes_instructor,
                    routes_registration, routes_config):
         app.include_router(module.router)

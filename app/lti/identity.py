@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import contextlib
 from datetime import UTC, datetime
 from typing import Any
 
@@ -87,10 +88,8 @@ def upsert_link(db: Session, platform_id: int, course_id: int | None,
         link.due_at = due
     maximum = custom.get("shiplab_score_maximum")
     if maximum:
-        try:
+        with contextlib.suppress(ValueError):
             link.score_maximum = max(1.0, float(maximum))
-        except ValueError:
-            pass
     if ags:
         link.lineitem_url = ags.get("lineitem") or link.lineitem_url
         link.lineitems_url = ags.get("lineitems") or link.lineitems_url

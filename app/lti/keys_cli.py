@@ -46,7 +46,8 @@ def run(args: argparse.Namespace) -> int:
         for key in ring.keys:
             extra = ""
             if key.retire_after:
-                extra = f" (published until {time.strftime('%Y-%m-%d %H:%M', time.gmtime(key.retire_after))} UTC)"
+                until = time.strftime("%Y-%m-%d %H:%M", time.gmtime(key.retire_after))
+                extra = f" (published until {until} UTC)"
             print(f"{key.role:8} {key.kid}{extra}")
         return 0
     if get_lti_settings().private_key:

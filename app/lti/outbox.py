@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import logging
 import threading
+import time
 from datetime import timedelta
 from typing import Any
 
@@ -18,11 +19,13 @@ from app.lti.models import LtiLink, LtiScoreOutbox
 from app.lti.platforms import get_platform
 from app.lti.runtime import LtiRuntime
 from app.lti.services import post_score
+from app.lti.storage import DbKvStore
 from app.store.base import utcnow
 
 log = logging.getLogger("shiplab.lti.outbox")
 LEASE_S = 120
 MAX_DELAY_S = 3600.0
+PURGE_EVERY_S = 600.0
 
 
 def enqueue(db: Session, *, link: LtiLink, owner_id: int, attempt_id: int | None,
@@ -109,11 +112,21 @@ class OutboxWorker:
                 self._thread.start()
 
     def _loop(self) -> None:
+        last_purge = 0.0
         while True:
             self.wake.wait(self.rt.lti.outbox_poll_s)
             self.wake.clear()
             try:
                 deliver_due(self.rt)
+                if time.monotonic() - last_purge > PURGE_EVERY_S:
+                    # Old login states and used-token hashes are only needed until they expire.
+                    from app.lti.launch import purge_expired
+
+                    with self.rt.factory() as db:
+                        purge_expired(db)
+                    if isinstance(self.rt.kv, DbKvStore):
+                        self.rt.kv.purge_expired()
+                    last_purge = time.monotonic()
             except Exception:  # noqa: BLE001 - the worker must survive a bad row or a DB blip
                 log.exception("outbox pass failed")
 

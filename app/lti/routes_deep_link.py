@@ -5,14 +5,14 @@ from __future__ import annotations
 
 from typing import Annotated
 
-from fastapi import APIRouter, Form, HTTPException, Request
+from fastapi import APIRouter, Form, Request
 from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import Response
 from pylti1p3.deep_link_resource import DeepLinkResource
 from pylti1p3.lineitem import LineItem
 
 from app.grading import list_assignments
-from app.lti.deps import InstructorLaunch
+from app.lti.deps import InstructorLaunch, LtiPageError
 from app.lti.identity import ASSIGNMENT_PARAM, POLICIES
 from app.lti.launch import LaunchRefused, restore_launch
 from app.lti.render import page_csp, refused, render
@@ -25,11 +25,11 @@ DL_SETTINGS = "https://purl.imsglobal.org/spec/lti-dl/claim/deep_linking_setting
 def _settings(request: Request, launch_id: str | None) -> dict:  # type: ignore[type-arg]
     rt = get_runtime(request)
     if not launch_id:
-        raise HTTPException(400, "This page needs a Deep Linking launch.")
+        raise LtiPageError(400, "This page needs a Deep Linking launch.")
     launch = restore_launch(rt, launch_id, rt.base_url(request))
     settings = launch.get_launch_data().get(DL_SETTINGS)
     if not settings:
-        raise HTTPException(400, "This launch is not a Deep Linking request.")
+        raise LtiPageError(400, "This launch is not a Deep Linking request.")
     return settings  # type: ignore[no-any-return]
 
 

@@ -32,7 +32,8 @@ def _course_data(db: DbSession, session: InstructorLaunch) -> dict[str, Any]:
     runs = repo.list_course_runs(db, session.course_id, limit=RUN_LIMIT) if course else []
     links = list(db.scalars(select(LtiLink).where(LtiLink.course_id == session.course_id)
                             .order_by(LtiLink.id))) if course else []
-    owners = {o.id: o for o in db.scalars(select(Owner).where(Owner.course_id == session.course_id))}
+    owners = {o.id: o for o in
+              db.scalars(select(Owner).where(Owner.course_id == session.course_id))}
     grades = []
     for link in links:
         attempts = list(db.scalars(select(LtiAttempt).where(LtiAttempt.link_id == link.id)

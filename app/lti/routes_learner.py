@@ -6,7 +6,7 @@ import math
 from dataclasses import asdict
 from typing import Any
 
-from fastapi import APIRouter, HTTPException, Request
+from fastapi import APIRouter, Request
 from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import RedirectResponse, Response
 
@@ -14,7 +14,7 @@ from app.deps import DbSession
 from app.grading import Assignment, Submission, get_assignment, grade
 from app.grading.spec import CriterionQuestion, MetricQuestion
 from app.lti import attempts as attempt_store
-from app.lti.deps import Launch
+from app.lti.deps import Launch, LtiPageError
 from app.lti.models import LtiLink
 from app.lti.outbox import worker_for
 from app.lti.render import render
@@ -27,10 +27,10 @@ router = APIRouter(tags=["lti"])
 def _link_and_assignment(db: DbSession, link_id: int | None) -> tuple[LtiLink, Assignment]:
     link = db.get(LtiLink, link_id) if link_id else None
     if link is None:
-        raise HTTPException(404, "This launch is not an assignment link.")
+        raise LtiPageError(404, "This launch is not an assignment link.")
     assignment = get_assignment(link.assignment_id) if link.assignment_id else None
     if assignment is None:
-        raise HTTPException(404, "This link has no ShipLab assignment yet: the instructor "
+        raise LtiPageError(404, "This link has no ShipLab assignment yet: the instructor "
                                  "adds one with the LMS's content selection (Deep Linking).")
     return link, assignment
 
@@ -95,7 +95,8 @@ def _page(request: Request, db: DbSession, session: Any, link: LtiLink, assignme
     state = attempt_store.status(db, link, session.owner_id)
     outbox = attempt_store.outbox_for_link(db, link.id).get(session.owner_id)
     return render("assignment.html", status_code, title=assignment.title, assignment=assignment,
-                  link=link, owner=owner, attempts=attempts, state=state, fields=_fields(assignment),
+                  link=link, owner=owner, attempts=attempts, state=state,
+                  fields=_fields(assignment),
                   errors=errors or {}, values=values or {}, outbox=outbox, refused=refused,
                   kept=attempt_store.policy_score(link, attempts), session=session)
 

@@ -358,7 +358,8 @@ class TestPlatform:
             msg = _Launch(params, platform.conf())
             msg.set_user_data(spec.user_id, spec.roles, full_name=spec.name,
                               email_address=spec.email)
-            msg.set_resource_link_claim(spec.resource_link_id, title=f"Link {spec.resource_link_id}")
+            msg.set_resource_link_claim(spec.resource_link_id,
+                                        title=f"Link {spec.resource_link_id}")
             msg.set_launch_context_claim(spec.context_id, context_title=spec.context_title,
                                          context_label=spec.context_id)
             msg.set_launch_presentation_claim(spec.document_target,

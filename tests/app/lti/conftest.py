@@ -1,4 +1,9 @@
-"""One tool server and one test platform per module (real HTTP on both sides)."""
+"""One tool server for the whole LTI suite, and the test platform registered with it.
+
+The platform is served on 127.0.0.2 and the tool on 127.0.0.1: two different sites on loopback,
+so the browser test is a genuine cross-site iframe. Tests isolate themselves by user, resource
+link and (for administration tests) their own extra platforms.
+"""
 
 from __future__ import annotations
 
@@ -6,19 +11,45 @@ from collections.abc import Iterator
 
 import pytest
 
-from tests.app.lti.flow import Pair, start_pair
-
+from tests.app.lti.flow import Pair, shiplab
+from tests.support.lti_platform import TestPlatform
+from tests.support.server import LiveServer
 
 # Short retry delays so that outbox retries happen within a test (production default: 2 s base).
 FAST_OUTBOX = {"SHIPLAB_LTI_OUTBOX_RETRY_BASE_S": "0.2", "SHIPLAB_LTI_OUTBOX_MAX_TRIES": "3",
                "SHIPLAB_LTI_OUTBOX_POLL_S": "0.2"}
 
 
-@pytest.fixture(scope="module")
-def pair(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Pair]:
-    started = start_pair(tmp_path_factory.mktemp("lti") / "var", env=FAST_OUTBOX)
+@pytest.fixture(scope="session")
+def tool(tmp_path_factory: pytest.TempPathFactory) -> Iterator[LiveServer]:
+    server = LiveServer(data_dir=tmp_path_factory.mktemp("lti") / "var", env=dict(FAST_OUTBOX))
+    server.start()
     try:
-        yield started
+        yield server
     finally:
-        started.tool.stop()
-        started.platform.stop()
+        server.stop()
+
+
+@pytest.fixture(scope="session")
+def pair(tool: LiveServer) -> Iterator[Pair]:
+    platform = TestPlatform(host="127.0.0.2")
+    platform.set_tool(tool.url)
+    platform.start()
+    added = shiplab(tool, "platforms", "add", *platform.cli_args())
+    assert added.returncode == 0, added.stdout + added.stderr
+    try:
+        yield Pair(tool, platform)
+    finally:
+        platform.stop()
+
+
+@pytest.fixture
+def new_platform(tool: LiveServer) -> Iterator[TestPlatform]:
+    """A further, unregistered platform for administration tests."""
+    platform = TestPlatform(client_id="extra-client")
+    platform.set_tool(tool.url)
+    platform.start()
+    try:
+        yield platform
+    finally:
+        platform.stop()

@@ -118,16 +118,3 @@ def shiplab(server: LiveServer, *args: str) -> subprocess.CompletedProcess[str]:
 class Pair:
     tool: LiveServer
     platform: TestPlatform
-
-
-def start_pair(data_dir: Path, host: str = "127.0.0.1", register: bool = True,
-               env: dict[str, str] | None = None) -> Pair:
-    tool = LiveServer(data_dir=data_dir, env=dict(env or {}))
-    platform = TestPlatform(host=host)
-    platform.set_tool(tool.url)
-    platform.start()
-    tool.start()
-    if register:
-        result = shiplab(tool, "platforms", "add", *platform.cli_args())
-        assert result.returncode == 0, result.stdout + result.stderr
-    return Pair(tool, platform)

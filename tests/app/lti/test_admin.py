@@ -5,35 +5,18 @@ from __future__ import annotations
 
 import json
 import time
-from collections.abc import Iterator
 
 import httpx
 import pytest
 
 from tests.app.lti.flow import Browser, Pair, launch, shiplab
-from tests.support.server import LiveServer
 from tests.support.lti_platform import LEARNER, TOOL_CONF, LaunchSpec, TestPlatform
-
-
-@pytest.fixture(scope="module")
-def tool(tmp_path_factory: pytest.TempPathFactory) -> Iterator[LiveServer]:
-    """One tool with no platform registered; each test brings its own platform(s)."""
-    server = LiveServer(data_dir=tmp_path_factory.mktemp("admin") / "var").start()
-    try:
-        yield server
-    finally:
-        server.stop()
+from tests.support.server import LiveServer
 
 
 @pytest.fixture
-def bare_pair(tool: LiveServer) -> Iterator[Pair]:
-    platform = TestPlatform()
-    platform.set_tool(tool.url)
-    platform.start()
-    try:
-        yield Pair(tool, platform)
-    finally:
-        platform.stop()
+def bare_pair(tool: LiveServer, new_platform: TestPlatform) -> Pair:
+    return Pair(tool, new_platform)
 
 
 def eventually(check, timeout_s: float = 10.0):  # type: ignore[no-untyped-def]

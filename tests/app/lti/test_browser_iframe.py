@@ -17,11 +17,10 @@ from __future__ import annotations
 import os
 import time
 from collections.abc import Iterator
-from pathlib import Path
 
 import pytest
 
-from tests.app.lti.flow import Pair, start_pair
+from tests.app.lti.flow import Pair
 from tests.support.lti_platform import LEARNER, LaunchSpec
 
 CHROMIUM = "/usr/bin/chromium"
@@ -32,14 +31,10 @@ pytestmark = pytest.mark.skipif(not os.path.exists(CHROMIUM),
                                 reason="Debian chromium missing (apt-get install -y chromium)")
 
 
-@pytest.fixture(scope="module")
-def cross_site(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Pair]:
-    started = start_pair(tmp_path_factory.mktemp("browser") / "var", host="127.0.0.2")
-    try:
-        yield started
-    finally:
-        started.tool.stop()
-        started.platform.stop()
+@pytest.fixture
+def cross_site(pair: Pair) -> Pair:
+    assert pair.platform.host != "127.0.0.1"  # another site than the tool
+    return pair
 
 
 @pytest.fixture(scope="module")
@@ -67,11 +62,16 @@ def strip_frame_cookies(context: object, tool_url: str) -> list[str]:
         if not framed:
             route.continue_()
             return
-        response = route.fetch(max_redirects=0)
-        headers = {k: v for k, v in response.headers.items() if k.lower() != "set-cookie"}
-        if len(headers) != len(response.headers):
-            dropped.append(request.url)
-        route.fulfill(response=response, headers=headers)
+        try:
+            response = route.fetch(max_redirects=0)
+            headers = {k: v for k, v in response.headers.items() if k.lower() != "set-cookie"}
+            if len(headers) != len(response.headers):
+                dropped.append(request.url)
+            route.fulfill(response=response, headers=headers)
+        except Exception as exc:  # noqa: BLE001
+            # The browser abandoned this request (its frame navigated on): nothing to deliver.
+            if "disposed" not in str(exc) and "closed" not in str(exc):
+                raise
 
     context.route(f"{tool_url}/**", handle)  # type: ignore[attr-defined]
     return dropped

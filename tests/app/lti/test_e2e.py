@@ -75,5 +75,6 @@ def test_student_launch_run_grade_and_score_reaches_platform(pair: Pair) -> None
     dashboard = teacher.get(answer.headers["location"])
     assert dashboard.status_code == 200
     assert "Ada Student" in dashboard.text and "sent" in dashboard.text
-    csv_text = teacher.get(f"{tool.url}/lti/dashboard.csv?lt={token_of(answer.headers['location'])}")
+    teacher_token = token_of(answer.headers["location"])
+    csv_text = teacher.get(f"{tool.url}/lti/dashboard.csv?lt={teacher_token}")
     assert "stud-e2e" in csv_text.text and "66.7" in csv_text.text

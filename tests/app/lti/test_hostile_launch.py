@@ -146,7 +146,8 @@ def test_state_mismatch_is_refused(pair: Pair) -> None:
     assert_refused(pair, unknown, "hostile-state")
     # the genuine state, posted from another browser (login CSRF): not bound to that browser
     other = Browser()
-    stolen = other.post(f"{pair.tool.url}/lti/launch", data={"id_token": token, "state": step.state})
+    stolen = other.post(f"{pair.tool.url}/lti/launch",
+                        data={"id_token": token, "state": step.state})
     assert_refused(pair, stolen, "hostile-state")
     assert "State not found" in stolen.text and "new window" in stolen.text
     # ... and a state of another login of the same browser does not fit this nonce
