@@ -213,8 +213,11 @@ class Piecewise:
         self._table = None
 
     def continue_with(self, t0: float, delta0: float, rate: float) -> None:
-        """Start a new piece at t0 from the exact state of the current solution there."""
+        """Start a new piece at t0 from the exact state there (later pieces are dropped)."""
         v, r, psi, _ = self.state(t0)
+        while self.starts and self.starts[-1] >= t0:
+            self.starts.pop()
+            self.rows.pop()
         self.add_piece(t0, v, r, psi, delta0, rate)
 
     @property
@@ -239,7 +242,7 @@ class Piecewise:
         return v, r, psi, p[_D0] + p[_RATE] * tau
 
     def derivatives(self, t: float) -> tuple[float, float, float, float]:
-        """(v', r', psi, dv'/dt, dr'/dt) style helper: returns v', r', v'dot, r'dot."""
+        """v', r' and their time derivatives dv'/dt, dr'/dt at t."""
         v, r, _, delta = self.state(t)
         sy = self.system
         return (v, r, sy.a00 * v + sy.a01 * r + sy.b0 * delta,

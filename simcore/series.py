@@ -26,9 +26,17 @@ def sample_times(t_end: float, output: OutputOptions) -> FloatArray:
     return t
 
 
-def to_lists(columns: dict[str, FloatArray]) -> dict[str, list[float]]:
-    return {name: np.asarray(col, dtype=np.float64).tolist() for name, col in columns.items()}
+def to_lists(columns: dict[str, FloatArray]) -> dict[str, list[float | None]]:
+    """Plain JSON lists; a non-finite value (diverged run, infinite radius) becomes null."""
+    out: dict[str, list[float | None]] = {}
+    for name, col in columns.items():
+        arr = np.asarray(col, dtype=np.float64)
+        if np.isfinite(arr).all():
+            out[name] = arr.tolist()
+        else:
+            out[name] = [float(x) if np.isfinite(x) else None for x in arr]
+    return out
 
 
-def empty_series() -> dict[str, list[float]]:
+def empty_series() -> dict[str, list[float | None]]:
     return {k: [] for k in ("t_s", "x_m", "y_m", "psi_deg", "r_deg_s", "v_m_s", "rudder_deg")}

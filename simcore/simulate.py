@@ -7,14 +7,33 @@ from typing import Any
 
 from . import __version__
 from .advice import linear_range_warning, stability_warnings
-from .criteria import turning_criteria
+from .criteria import initial_turning_criteria, turning_criteria, zigzag_criteria
 from .derivatives import LinearModel, build_model
 from .errors import InvalidRequest, field_error
+from .fixed_step import (
+    euler_stability,
+    fixed_initial_turning,
+    fixed_pullout,
+    fixed_turning,
+    fixed_zigzag,
+)
 from .indices import model_block
 from .linear import LinearSystem, SingularSystem, build_system
-from .request import ShipParticulars, parse_request, parse_ship
+from .others import initial_turning, pullout, spiral
+from .request import (
+    Manoeuvre,
+    OutputOptions,
+    ShipParticulars,
+    SimulationRequest,
+    parse_request,
+    parse_ship,
+)
+from .runner import RunResult
 from .series import empty_series, to_lists
-from .turning import RunResult, turning_circle
+from .turning import turning_circle
+from .zigzag import zigzag
+
+_COMPARED = ("tactical_diameter_m", "advance_m", "first_overshoot_deg", "time_to_heading_s")
 
 
 def _system(model: LinearModel, speed_m_s: float, length_m: float) -> LinearSystem:
@@ -28,37 +47,102 @@ def _system(model: LinearModel, speed_m_s: float, length_m: float) -> LinearSyst
             "singular_model")]) from exc
 
 
+def _exact(system: LinearSystem, man: Manoeuvre, output: OutputOptions) -> RunResult:
+    if man.kind == "turning_circle":
+        return turning_circle(system, man, output)
+    if man.kind == "zigzag":
+        return zigzag(system, man, output)
+    if man.kind == "initial_turning":
+        return initial_turning(system, man, output)
+    if man.kind == "pullout":
+        return pullout(system, man, output)
+    return spiral(system, man)
+
+
+def _fixed(system: LinearSystem, man: Manoeuvre, req: SimulationRequest,
+           exact: RunResult) -> RunResult:
+    dt, scheme = req.solver.dt_s, req.solver.scheme
+    if man.kind == "turning_circle":
+        return fixed_turning(system, man, dt, scheme)
+    if man.kind == "zigzag":
+        return fixed_zigzag(system, man, dt, scheme)
+    if man.kind == "initial_turning":
+        return fixed_initial_turning(system, man, dt, scheme)
+    if man.kind == "pullout":
+        v0 = float(exact.columns["v_m_s"][0]) / system.speed_m_s
+        r0 = float(exact.columns["r_deg_s"][0]) * math.pi / 180.0 / system.k
+        t_end = exact.metrics["duration_s"] or 0.0
+        return fixed_pullout(system, man, dt, scheme, v0, r0, t_end)
+    return exact  # the spiral is a steady state: no time stepping involved
+
+
+def _criteria(man: Manoeuvre, metrics: dict[str, float | None], ship: ShipParticulars,
+              system: LinearSystem) -> list[dict[str, Any]]:
+    if man.kind == "turning_circle":
+        return turning_criteria(metrics, ship.length_m, man.rudder_deg)
+    if man.kind == "zigzag":
+        return zigzag_criteria(metrics, man.rudder_deg, man.heading_deg, ship.length_m,
+                               system.speed_m_s)
+    if man.kind == "initial_turning":
+        return initial_turning_criteria(metrics, man.rudder_deg, man.heading_deg,
+                                        ship.length_m)
+    return []
+
+
 def simulate(request: dict[str, Any]) -> dict[str, Any]:
     """Run one manoeuvre. Raises ``InvalidRequest`` (with field paths) for any bad input."""
     req = parse_request(request)
     ship, man = req.ship, req.manoeuvre
     model = build_model(ship)
-    speed = man.speed_m_s
-    system = _system(model, speed, ship.length_m)
-    block = _model_block(model, ship, speed)
-    warnings = stability_warnings(model, block.get("nomoto", {}).get("T1_s"),
-                                  block.get("length_over_speed_s"))
-    if man.kind == "turning_circle":
-        run: RunResult = turning_circle(system, man, req.output)
-        criteria = turning_criteria(run.metrics, ship.length_m, man.rudder_deg)
-    else:
-        raise InvalidRequest([field_error(["manoeuvre", "kind"],
-                                          f"{man.kind} is not available yet", "not_available")])
+    system = _system(model, man.speed_m_s, ship.length_m)
+    block = model_block(model, ship.length_m, man.speed_m_s, ship.water_density_kg_m3)
+    warnings = stability_warnings(model, block["nomoto"]["T1_s"], block["length_over_speed_s"])
+    run = _exact(system, man, req.output)
+    response_extra: dict[str, Any] = {}
+    if req.solver.method == "fixed_step" and man.kind != "spiral":
+        exact = run
+        run = _fixed(system, man, req, exact)
+        note = euler_stability(system, req.solver.dt_s, req.solver.scheme)
+        if note:
+            warnings.append(note)
+        warnings.extend(_step_comparison(run.metrics, exact.metrics, req.solver.dt_s))
+        response_extra["exact_metrics"] = _finite(exact.metrics)
     warnings.extend(run.warnings)
-    warnings.extend(linear_range_warning(run.peak_v_prime, run.peak_r_prime, man.rudder_deg))
-    series = to_lists(run.columns) if req.output.include_series else empty_series()
-    return {
-        "metrics": _finite(run.metrics),
-        "criteria": criteria,
+    if man.kind != "spiral":
+        warnings.extend(linear_range_warning(run.peak_v_prime, run.peak_r_prime,
+                                             man.rudder_deg))
+    elif run.metrics["yaw_rate_gain_deg_s_per_deg"] is not None:
+        warnings.extend(linear_range_warning(run.peak_v_prime, run.peak_r_prime, None))
+    metrics = _finite(run.metrics)
+    if req.output.include_series:
+        series = to_lists(run.columns)
+        if man.kind == "spiral":
+            series = {**empty_series(), **series}
+    else:
+        series = empty_series()
+    response: dict[str, Any] = {
+        "metrics": metrics,
+        "criteria": _criteria(man, metrics, ship, system),
         "warnings": warnings,
         "model": block,
         "series": series,
         "version": __version__,
     }
+    response["solver"] = {"method": req.solver.method}
+    if req.solver.method == "fixed_step":
+        response["solver"].update({"dt_s": req.solver.dt_s, "scheme": req.solver.scheme})
+    response.update(response_extra)
+    return response
 
 
-def _model_block(model: LinearModel, ship: ShipParticulars, speed: float | None) -> dict[str, Any]:
-    return model_block(model, ship.length_m, speed, ship.water_density_kg_m3)
+def _step_comparison(fixed: dict[str, float | None], exact: dict[str, float | None],
+                     dt: float) -> list[str]:
+    for key in _COMPARED:
+        a, b = fixed.get(key), exact.get(key)
+        if a is not None and b is not None and math.isfinite(a) and b != 0.0:
+            return [f"With a fixed step of {dt:g} s, {key} = {a:.4g}; the exact solution gives "
+                    f"{b:.4g} ({100.0 * (a - b) / abs(b):+.1f} %). See exact_metrics."]
+    return []
 
 
 def estimate(ship: dict[str, Any], speed_kn: float | None = None) -> dict[str, Any]:
@@ -68,12 +152,12 @@ def estimate(ship: dict[str, Any], speed_kn: float | None = None) -> dict[str, A
     speed = None
     if speed_kn is not None:
         if (isinstance(speed_kn, bool) or not isinstance(speed_kn, (int, float))
-                or not math.isfinite(speed_kn) or speed_kn <= 0):
-            raise InvalidRequest([field_error(["speed_kn"], "speed_kn must be a number > 0",
-                                              "too_small")])
+                or not math.isfinite(speed_kn) or not 0 < speed_kn <= 60):
+            raise InvalidRequest([field_error(["speed_kn"], "speed_kn must be a number in "
+                                              "(0, 60] kn", "out_of_range")])
         speed = float(speed_kn) * 1852.0 / 3600.0
     _system(model, speed or 1.0, particulars.length_m)
-    return _model_block(model, particulars, speed)
+    return model_block(model, particulars.length_m, speed, particulars.water_density_kg_m3)
 
 
 def _finite(metrics: dict[str, float | None]) -> dict[str, float | None]:

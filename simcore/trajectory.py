@@ -30,6 +30,11 @@ _CONST = {
 _TOL = 1e-14
 
 
+def gauss_rule(n: int) -> tuple[FloatArray, FloatArray]:
+    """Nodes and weights of the n-point rule on [-1, 1] (n in 2, 3, 4, 5, 6, 8)."""
+    return _RULES[n]
+
+
 def choose_rule(omega_h: float) -> tuple[int, int]:
     """(points n, subdivisions m) so that const_n (Omega h / m)^(2n) <= 1e-14."""
     for n in _ORDERS:
