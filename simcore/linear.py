@@ -147,6 +147,18 @@ def build_system(model: LinearModel, speed_m_s: float, length_m: float) -> Linea
     if scale == 0.0 or abs(c_stab) <= SINGULAR_RELATIVE_C * scale:
         raise SingularSystem("C = 0")
     det = k * k * c_stab / det_m
+    return system_from_matrices((a00, a01, a10, a11), (b0, b1), k, speed_m_s, length_m, det)
+
+
+def system_from_matrices(a: tuple[float, float, float, float], b: tuple[float, float],
+                         k: float, speed_m_s: float, length_m: float,
+                         det: float | None = None) -> LinearSystem:
+    """The system dz/dt = A z + B delta from A = ((a00, a01), (a10, a11)), B = (b0, b1)."""
+    a00, a01, a10, a11 = a
+    if det is None:
+        det = a00 * a11 - a01 * a10
+    if det == 0.0:
+        raise SingularSystem("det(A) = 0")
     tr = a00 + a11
     mu = 0.5 * tr
     disc = mu * mu - det
@@ -167,8 +179,8 @@ def build_system(model: LinearModel, speed_m_s: float, length_m: float) -> Linea
         lam1 = lam2 = mu
         kind = "repeated"
     return LinearSystem(
-        a00, a01, a10, a11, b0, b1, k, speed_m_s, length_m, kind, mu, omega, lam1, lam2, det,
-        a11 / det, -a01 / det, -a10 / det, a00 / det,
+        a00, a01, a10, a11, b[0], b[1], k, speed_m_s, length_m, kind, mu, omega, lam1, lam2,
+        det, a11 / det, -a01 / det, -a10 / det, a00 / det,
     )
 
 
