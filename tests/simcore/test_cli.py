@@ -1,0 +1,70 @@
+"""``shiplab simulate`` as a subprocess (python -m app.cli simulate ...)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def run(*args: str, stdin: str | None = None) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "app.cli", "simulate", *args], input=stdin,
+                          capture_output=True, text=True, cwd=REPO, timeout=60)
+
+
+def test_preset_json_has_every_table_2_metric_model_and_linear_warning() -> None:
+    proc = run("--preset", "paper-table1", "--json")
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    for key in ("transfer_m", "max_transverse_m", "min_transverse_m", "tactical_diameter_m",
+                "advance_m", "tactical_diameter_over_length", "steady_turning_radius_m",
+                "time_to_90_deg_s", "time_to_180_deg_s", "time_to_360_deg_s"):
+        assert isinstance(out["metrics"][key], float), key
+    assert out["model"]["length_m"] == 82.8
+    assert out["model"]["speed_m_s"] == pytest.approx(25 * 1852 / 3600)
+    assert set(out["model"]["derivatives"]) == {"Yv", "Yr", "Nv", "Nr", "Yvdot", "Yrdot",
+                                                "Nvdot", "Nrdot", "Ydelta", "Ndelta"}
+    assert "m_prime" in out["model"] and "Iz_prime" in out["model"]
+    assert any("outside" in w or "leaves the linear range" in w for w in out["warnings"])
+
+
+def test_table_output_is_readable() -> None:
+    proc = run("--preset", "paper-table1")
+    assert proc.returncode == 0, proc.stderr
+    assert "Tactical diameter (m)" in proc.stdout
+    assert "Time to 360 deg turn" in proc.stdout
+    assert "warning:" in proc.stdout
+
+
+def test_json_on_stdin_and_file(tmp_path: Path) -> None:
+    request = {"ship": {"preset": "paper-table1"},
+               "manoeuvre": {"kind": "zigzag", "speed_kn": 15, "rudder_deg": 10,
+                             "heading_deg": 10}}
+    proc = run("--json", stdin=json.dumps(request))
+    assert proc.returncode == 0, proc.stderr
+    assert "first_overshoot_deg" in json.loads(proc.stdout)["metrics"]
+    path = tmp_path / "req.json"
+    path.write_text(json.dumps(request))
+    proc2 = run("--input", str(path), "--json", "--no-series")
+    assert json.loads(proc2.stdout)["series"]["t_s"] == []
+    assert json.loads(proc2.stdout)["metrics"] == json.loads(proc.stdout)["metrics"]
+
+
+def test_bad_input_exit_2_with_field_message() -> None:
+    proc = run(stdin=json.dumps({"ship": {"preset": "paper-table1", "length_m": -5},
+                                 "manoeuvre": {"speed_kn": 10}}))
+    assert proc.returncode == 2
+    assert "ship.length_m" in proc.stderr
+    assert proc.stdout == ""
+
+
+def test_not_json_and_missing_file() -> None:
+    proc = run(stdin="{not json")
+    assert proc.returncode == 2 and "not valid JSON" in proc.stderr
+    proc = run("--input", "/nonexistent/req.json")
+    assert proc.returncode == 2 and "cannot read" in proc.stderr

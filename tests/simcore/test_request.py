@@ -1,0 +1,147 @@
+"""Every bad input gives InvalidRequest naming the field."""
+
+from __future__ import annotations
+
+import copy
+import math
+from typing import Any
+
+import pytest
+
+import simcore
+
+BASE: dict[str, Any] = {
+    "ship": {"preset": "paper-table1"},
+    "manoeuvre": {"kind": "turning_circle", "speed_kn": 25, "rudder_deg": -35},
+}
+
+
+def with_change(path: list[str], value: Any) -> dict[str, Any]:
+    req = copy.deepcopy(BASE)
+    node = req
+    for key in path[:-1]:
+        node = node.setdefault(key, {})
+    node[path[-1]] = value
+    return req
+
+
+def errors_of(request: Any) -> list[dict[str, Any]]:
+    with pytest.raises(simcore.InvalidRequest) as info:
+        simcore.simulate(request)
+    for e in info.value.errors:
+        assert set(e) == {"loc", "msg", "type"} and e["msg"]
+    return info.value.errors
+
+
+BAD = [
+    (["ship", "length_m"], -82.8, "too_small"),
+    (["ship", "length_m"], 0, "too_small"),
+    (["ship", "beam_m"], 0.0, "too_small"),
+    (["ship", "draught_m"], -1, "too_small"),
+    (["ship", "mass_t"], 0, "too_small"),
+    (["ship", "block_coefficient"], 0.1, "too_small"),
+    (["ship", "block_coefficient"], 1.2, "too_large"),
+    (["ship", "rudder_area_m2"], 0, "too_small"),
+    (["ship", "length_m"], math.nan, "not_finite"),
+    (["ship", "beam_m"], math.inf, "not_finite"),
+    (["ship", "mass_t"], -math.inf, "not_finite"),
+    (["ship", "length_m"], "82.8", "not_a_number"),
+    (["ship", "length_m"], True, "not_a_number"),
+    (["ship", "radius_of_gyration_ratio"], 0.9, "too_large"),
+    (["ship", "water_density_kg_m3"], 10, "too_small"),
+    (["ship", "rudder_lift_slope_per_deg"], 1.375, "too_large"),  # per radian given by mistake
+    (["ship", "xcg_m"], 30.0, "too_large"),  # beyond 0.25 L
+    (["ship", "beam_m"], 90.0, "inconsistent"),
+    (["ship", "preset"], "titanic", "unknown_preset"),
+    (["ship", "derivatives", "Yv"], math.nan, "not_finite"),
+    (["ship", "derivatives", "Yq"], 0.1, "unknown_field"),
+    (["ship", "colour"], "red", "unknown_field"),
+    (["manoeuvre", "speed_kn"], 0, "too_small"),
+    (["manoeuvre", "speed_kn"], -5, "too_small"),
+    (["manoeuvre", "speed_kn"], math.nan, "not_finite"),
+    (["manoeuvre", "rudder_deg"], 46, "too_large"),
+    (["manoeuvre", "rudder_deg"], -45.5, "too_small"),
+    (["manoeuvre", "rudder_deg"], 0, "zero_rudder"),
+    (["manoeuvre", "rudder_rate_deg_s"], 0, "too_small"),
+    (["manoeuvre", "duration_s"], -1, "too_small"),
+    (["manoeuvre", "duration_s"], 1e9, "too_large"),
+    (["manoeuvre", "kind"], "crash_stop", "unknown_kind"),
+    (["solver", "method"], "magic", "unknown_method"),
+    (["solver", "dt_s"], 0, "too_small"),
+    (["solver", "scheme"], "rk45", "unknown_scheme"),
+    (["output", "series_dt_s"], 0, "too_small"),
+    (["output", "include_series"], "yes", "not_a_bool"),
+    (["model"], "mmg", "unknown_model"),
+]
+
+
+@pytest.mark.parametrize(("path", "value", "type_"), BAD,
+                         ids=[f"{'.'.join(p)}={v!r}" for p, v, _ in BAD])
+def test_bad_field_is_named(path: list[str], value: Any, type_: str) -> None:
+    errors = errors_of(with_change(path, value))
+    assert any(e["loc"] == path and e["type"] == type_ for e in errors), errors
+
+
+def test_missing_particulars_without_preset_each_named() -> None:
+    errors = errors_of({"ship": {"length_m": 82.8},
+                        "manoeuvre": {"kind": "turning_circle", "speed_kn": 25}})
+    missing = {e["loc"][1] for e in errors if e["type"] == "missing"}
+    assert missing == {"beam_m", "draught_m", "block_coefficient", "mass_t", "xcg_m",
+                       "rudder_area_m2", "rudder_lift_slope_per_deg"}
+
+
+def test_missing_speed_and_blocks() -> None:
+    errors = errors_of({"ship": {"preset": "paper-table1"}, "manoeuvre": {}})
+    assert {"loc": ["manoeuvre", "speed_kn"], "type": "missing"}.items() <= errors[0].items()
+    assert any(e["loc"] == ["manoeuvre"] for e in errors_of({"ship": {"preset": "paper-table1"}}))
+    assert any(e["loc"] == ["ship"] for e in errors_of({"manoeuvre": {"speed_kn": 5}}))
+    assert errors_of([1, 2])[0]["loc"] == []
+
+
+def test_spiral_angles_validated() -> None:
+    req = copy.deepcopy(BASE)
+    req["manoeuvre"] = {"kind": "spiral", "speed_kn": 10, "rudder_angles_deg": [5, 50, "x"]}
+    errors = errors_of(req)
+    assert [e["loc"] for e in errors] == [["manoeuvre", "rudder_angles_deg", 1],
+                                          ["manoeuvre", "rudder_angles_deg", 2]]
+    req["manoeuvre"]["rudder_angles_deg"] = []
+    assert errors_of(req)[0]["type"] == "not_a_list"
+
+
+def test_all_problems_reported_at_once() -> None:
+    req = with_change(["ship", "length_m"], -1)
+    req["manoeuvre"]["speed_kn"] = -1
+    locs = [e["loc"] for e in errors_of(req)]
+    assert ["ship", "length_m"] in locs and ["manoeuvre", "speed_kn"] in locs
+
+
+def test_singular_derivatives_are_refused() -> None:
+    req = with_change(["ship", "derivatives"], {"Yv": 0.0, "Nv": 0.0})
+    assert errors_of(req)[0]["type"] == "singular_model"
+
+
+def test_too_many_points_refused() -> None:
+    req = copy.deepcopy(BASE)
+    req["manoeuvre"]["duration_s"] = 10000
+    req["output"] = {"series_dt_s": 0.01}
+    assert errors_of(req)[0]["loc"] == ["output", "series_dt_s"]
+
+
+def test_estimate_validates_ship_and_speed() -> None:
+    with pytest.raises(simcore.InvalidRequest) as info:
+        simcore.estimate({"length_m": -3})
+    assert ["ship", "length_m"] in [e["loc"] for e in info.value.errors]
+    with pytest.raises(simcore.InvalidRequest):
+        simcore.estimate({"preset": "paper-table1"}, speed_kn=-1)
+
+
+def test_limits_table_covers_every_ship_and_manoeuvre_field() -> None:
+    from simcore.request import MANOEUVRE_FIELDS, SHIP_FIELDS
+
+    for name in SHIP_FIELDS:
+        lim = simcore.limits.FIELDS[f"ship.{name}"]
+        assert lim.min < lim.max and lim.help and lim.unit
+        assert lim.required or lim.default is not None
+    for name in MANOEUVRE_FIELDS:
+        if name not in ("kind", "rudder_angles_deg"):
+            assert f"manoeuvre.{name}" in simcore.limits.FIELDS
