@@ -35,6 +35,8 @@ FloatArray = NDArray[np.float64]
 
 # Relative size of C below which A counts as singular (C = 0 to rounding).
 SINGULAR_RELATIVE_C = 1e-13
+# Eigenvalues count as well separated when omega >= this fraction of the largest modulus.
+SEPARATED = 0.05
 
 
 class SingularSystem(ValueError):
@@ -85,22 +87,30 @@ class LinearSystem:
 
     # -- c(tau), s(tau) -----------------------------------------------------------------------
     def cs(self, tau: FloatArray) -> tuple[FloatArray, FloatArray]:
-        with np.errstate(over="ignore", invalid="ignore"):
-            if self.kind == "real":
-                e1 = np.exp(self.lam1 * tau)
-                e2 = np.exp(self.lam2 * tau)
-                c = 0.5 * (e1 + e2)
-                x = self.omega * tau
-                small = x < 0.5
-                # Small omega*tau: the difference of exponentials would cancel; use sinh.
-                s_small = np.exp(self.mu * tau) * np.sinh(np.minimum(x, 0.5)) / self.omega
-                s = np.where(small, s_small, (e1 - e2) / (self.lam1 - self.lam2))
-                return c, s
-            e = np.exp(self.mu * tau)
-            if self.kind == "complex":
-                x = self.omega * tau
-                return e * np.cos(x), e * np.sin(x) / self.omega
-            return e, e * tau
+        # Only a growing mode can overflow; errstate costs microseconds, so only then.
+        if self.mu > 0.0 or self.lam1 > 0.0:
+            with np.errstate(over="ignore", invalid="ignore"):
+                return self._cs(tau)
+        return self._cs(tau)
+
+    def _cs(self, tau: FloatArray) -> tuple[FloatArray, FloatArray]:
+        if self.kind == "real":
+            e1 = np.exp(self.lam1 * tau)
+            e2 = np.exp(self.lam2 * tau)
+            c = 0.5 * (e1 + e2)
+            if self.omega >= SEPARATED * self.rate_scale:
+                # Well separated: the difference loses at most eps/(omega tau) relative,
+                # an absolute error below 1e-14 |w| in the solution.
+                return c, (e1 - e2) * (1.0 / (self.lam1 - self.lam2))
+            x = self.omega * tau
+            # Nearly repeated: the difference would cancel; use sinh where omega tau is small.
+            s_small = np.exp(self.mu * tau) * np.sinh(np.minimum(x, 0.5)) / self.omega
+            return c, np.where(x < 0.5, s_small, (e1 - e2) / (self.lam1 - self.lam2))
+        e = np.exp(self.mu * tau)
+        if self.kind == "complex":
+            x = self.omega * tau
+            return e * np.cos(x), e * np.sin(x) / self.omega
+        return e, e * tau
 
     def cs_scalar(self, tau: float) -> tuple[float, float]:
         if self.kind == "real":
@@ -184,27 +194,87 @@ def system_from_matrices(a: tuple[float, float, float, float], b: tuple[float, f
     )
 
 
-# Column layout of the per-segment parameter table.
-_T0, _PSI0, _D0, _RATE, _AV, _AR, _BV, _BR, _WV, _WR, _GWV, _GWR, _UR, _GUR = range(14)
-_NCOL = 14
+_PHI_SMALL = 0.5
+# phi_3(x) = sum x^n / (n + 3)!, enough terms for |x| < 0.5 to reach double precision.
+_PHI3_SERIES = tuple(1.0 / math.factorial(n + 3) for n in range(16))
+
+
+def phi123(x: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """phi_k(x) = sum_n x^n / (n + k)!  (phi_1 = (e^x - 1)/x, ...) without cancellation.
+
+    |x| >= 0.5: the direct formulas; |x| < 0.5: the series of phi_3, then upward
+    phi_2 = x phi_3 + 1/2, phi_1 = x phi_2 + 1 (both stable there).
+    """
+    small = np.abs(x) < _PHI_SMALL
+    xs = np.where(small, 1.0, x)
+    p1 = np.expm1(xs) / xs
+    p2 = (p1 - 1.0) / xs
+    p3 = (p2 - 0.5) / xs
+    if small.any():
+        xm = x[small]
+        acc = np.full(xm.shape, _PHI3_SERIES[-1])
+        for coef in reversed(_PHI3_SERIES[:-1]):
+            acc = acc * xm + coef
+        q2 = xm * acc + 0.5
+        p3[small] = acc
+        p2[small] = q2
+        p1[small] = xm * q2 + 1.0
+    return p1, p2, p3
+
+
+def phi123_scalar(x: float) -> tuple[float, float, float]:
+    if abs(x) >= _PHI_SMALL:
+        p1 = math.expm1(x) / x
+        p2 = (p1 - 1.0) / x
+        return p1, p2, (p2 - 0.5) / x
+    acc = _PHI3_SERIES[-1]
+    for coef in reversed(_PHI3_SERIES[:-1]):
+        acc = acc * x + coef
+    q2 = x * acc + 0.5
+    return x * q2 + 1.0, q2, acc
 
 
 class Piecewise:
     """The exact solution over consecutive pieces, each with a linear rudder delta0 + rate*tau.
 
-    Piece j starts at ``starts[j]`` and lasts until the next start (the last one forever).
+    Piece j starts at ``starts[j]`` and lasts until the next start (the last one forever). Each
+    piece is a fixed 4-row matrix times a vector of basis functions of tau = t - start:
+
+    * "putzer" (default): (1, tau, tau^2, c, s) with the particular solution of the module
+      docstring, which needs A^-1 (and A^-2 for a ramp).
+    * "phi" (ramps of a system with real, well separated eigenvalues): the variation-of-constants
+      form z = Phi z0 + (C1 I + S1 G) B delta0 + (C2 I + S2 G) B rate with C_k, S_k from
+      tau^k phi_k(lambda_i tau); it never inverts A, so a nearly neutral ship (C -> 0), whose
+      A^-2 would cancel catastrophically, stays exact to rounding. Basis (1, tau, c, s, C1, S1,
+      C2, S2, C3, S3).
     """
 
     def __init__(self, system: LinearSystem) -> None:
         self.system = system
-        self.rows: list[tuple[float, ...]] = []
+        self.rows: list[tuple[str, tuple[tuple[float, ...], ...]]] = []
         self.starts: list[float] = []
-        self._table: FloatArray | None = None
+        self._coef: list[FloatArray] | None = None
 
     # -- construction ----------------------------------------------------------------------
     def add_piece(self, t0: float, v0: float, r0: float, psi0: float,
                   delta0: float, rate: float) -> None:
         sy = self.system
+        k = sy.k
+        g00, g11 = sy.a00 - sy.mu, sy.a11 - sy.mu
+        if rate != 0.0 and sy.kind == "real" and sy.omega >= SEPARATED * sy.rate_scale:
+            gz_v, gz_r = g00 * v0 + sy.a01 * r0, sy.a10 * v0 + g11 * r0
+            gb_v, gb_r = g00 * sy.b0 + sy.a01 * sy.b1, sy.a10 * sy.b0 + g11 * sy.b1
+            rows: tuple[tuple[float, ...], ...] = (
+                (0.0, 0.0, v0, gz_v, delta0 * sy.b0, delta0 * gb_v, rate * sy.b0, rate * gb_v,
+                 0.0, 0.0),
+                (0.0, 0.0, r0, gz_r, delta0 * sy.b1, delta0 * gb_r, rate * sy.b1, rate * gb_r,
+                 0.0, 0.0),
+                (psi0, 0.0, 0.0, 0.0, k * r0, k * gz_r, k * delta0 * sy.b1, k * delta0 * gb_r,
+                 k * rate * sy.b1, k * rate * gb_r),
+                (delta0, rate, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+            )
+            self._append(t0, "phi", rows)
+            return
         # beta = -A^-1 B rate ; alpha = A^-1 (beta - B delta0)
         bv, br = sy.b0 * rate, sy.b1 * rate
         beta_v = -(sy.i00 * bv + sy.i01 * br)
@@ -213,16 +283,23 @@ class Piecewise:
         alpha_v = sy.i00 * qv + sy.i01 * qr
         alpha_r = sy.i10 * qv + sy.i11 * qr
         wv, wr = v0 - alpha_v, r0 - alpha_r
-        g00, g11 = sy.a00 - sy.mu, sy.a11 - sy.mu
         gwv = g00 * wv + sy.a01 * wr
         gwr = sy.a10 * wv + g11 * wr
         uv = sy.i00 * wv + sy.i01 * wr
         ur = sy.i10 * wv + sy.i11 * wr
         gur = sy.a10 * uv + g11 * ur
-        self.rows.append((t0, psi0, delta0, rate, alpha_v, alpha_r, beta_v, beta_r,
-                          wv, wr, gwv, gwr, ur, gur))
+        rows = (
+            (alpha_v, beta_v, 0.0, wv, gwv),
+            (alpha_r, beta_r, 0.0, wr, gwr),
+            (psi0 - k * ur, k * alpha_r, 0.5 * k * beta_r, k * ur, k * gur),
+            (delta0, rate, 0.0, 0.0, 0.0),
+        )
+        self._append(t0, "putzer", rows)
+
+    def _append(self, t0: float, kind: str, rows: tuple[tuple[float, ...], ...]) -> None:
+        self.rows.append((kind, rows))
         self.starts.append(t0)
-        self._table = None
+        self._coef = None
 
     def continue_with(self, t0: float, delta0: float, rate: float) -> None:
         """Start a new piece at t0 from the exact state there (later pieces are dropped)."""
@@ -230,28 +307,35 @@ class Piecewise:
         while self.starts and self.starts[-1] >= t0:
             self.starts.pop()
             self.rows.pop()
+            self._coef = None
         self.add_piece(t0, v, r, psi, delta0, rate)
-
-    @property
-    def table(self) -> FloatArray:
-        if self._table is None:
-            self._table = np.array(self.rows, dtype=np.float64).reshape(-1, _NCOL)
-        return self._table
 
     # -- scalar evaluation (root finding) ---------------------------------------------------
     def piece_index(self, t: float) -> int:
         return max(bisect.bisect_right(self.starts, t) - 1, 0)
 
+    def _basis_scalar(self, kind: str, tau: float) -> tuple[float, ...]:
+        sy = self.system
+        c, s = sy.cs_scalar(tau)
+        if kind == "putzer":
+            return 1.0, tau, tau * tau, c, s
+        a1, a2, a3 = phi123_scalar(sy.lam1 * tau)
+        b1, b2, b3 = phi123_scalar(sy.lam2 * tau)
+        inv = 1.0 / (sy.lam1 - sy.lam2)
+        t2 = tau * tau
+        t3 = t2 * tau
+        return (1.0, tau, c, s, 0.5 * tau * (a1 + b1), tau * (a1 - b1) * inv,
+                0.5 * t2 * (a2 + b2), t2 * (a2 - b2) * inv, 0.5 * t3 * (a3 + b3),
+                t3 * (a3 - b3) * inv)
+
     def state(self, t: float) -> tuple[float, float, float, float]:
         """(v', r', psi [rad], delta [rad]) at time t."""
-        p = self.rows[self.piece_index(t)]
-        tau = t - p[_T0]
-        c, s = self.system.cs_scalar(tau)
-        v = p[_AV] + p[_BV] * tau + c * p[_WV] + s * p[_GWV]
-        r = p[_AR] + p[_BR] * tau + c * p[_WR] + s * p[_GWR]
-        psi = p[_PSI0] + self.system.k * (
-            p[_AR] * tau + 0.5 * p[_BR] * tau * tau + (c - 1.0) * p[_UR] + s * p[_GUR])
-        return v, r, psi, p[_D0] + p[_RATE] * tau
+        j = self.piece_index(t)
+        kind, rows = self.rows[j]
+        basis = self._basis_scalar(kind, t - self.starts[j])
+        v, r, psi, delta = (sum(c * b for c, b in zip(row, basis, strict=True))
+                            for row in rows)
+        return v, r, psi, delta
 
     def derivatives(self, t: float) -> tuple[float, float, float, float]:
         """v', r' and their time derivatives dv'/dt, dr'/dt at t."""
@@ -261,26 +345,57 @@ class Piecewise:
                 sy.a10 * v + sy.a11 * r + sy.b1 * delta)
 
     # -- vector evaluation (series, quadrature) ---------------------------------------------
+    @property
+    def coefficients(self) -> list[FloatArray]:
+        """Per piece, the matrix mapping the basis functions to (v', r', psi, delta)."""
+        if self._coef is None or len(self._coef) != len(self.rows):
+            self._coef = [np.array(rows) for _, rows in self.rows]
+        return self._coef
+
+    def _piece_values(self, j: int, t: FloatArray) -> FloatArray:
+        tau = t - self.starts[j]
+        sy = self.system
+        c, s = sy.cs(tau)
+        if self.rows[j][0] == "putzer":
+            basis = np.empty((5, tau.size))
+            basis[0] = 1.0
+            basis[1] = tau
+            np.multiply(tau, tau, out=basis[2])
+            basis[3] = c
+            basis[4] = s
+        else:
+            a1, a2, a3 = phi123(sy.lam1 * tau)
+            b1, b2, b3 = phi123(sy.lam2 * tau)
+            inv = 1.0 / (sy.lam1 - sy.lam2)
+            t2 = tau * tau
+            t3 = t2 * tau
+            basis = np.stack([np.ones_like(tau), tau, c, s, 0.5 * tau * (a1 + b1),
+                              tau * (a1 - b1) * inv, 0.5 * t2 * (a2 + b2), t2 * (a2 - b2) * inv,
+                              0.5 * t3 * (a3 + b3), t3 * (a3 - b3) * inv])
+        out: FloatArray = self.coefficients[j] @ basis
+        return out
+
     def evaluate(self, t: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """(v', r', psi, delta) at the times ``t`` (any shape)."""
-        table = self.table
+        shape = t.shape
+        flat = t.ravel()
         if len(self.starts) == 1:
-            p = table[0]
-            tau = t - p[_T0]
-            c, s = self.system.cs(tau)
-            v = p[_AV] + p[_BV] * tau + c * p[_WV] + s * p[_GWV]
-            r = p[_AR] + p[_BR] * tau + c * p[_WR] + s * p[_GWR]
-            psi = p[_PSI0] + self.system.k * (
-                (p[_AR] + 0.5 * p[_BR] * tau) * tau + (c - 1.0) * p[_UR] + s * p[_GUR])
-            return v, r, psi, p[_D0] + p[_RATE] * tau
-        idx = np.searchsorted(np.asarray(self.starts), t, side="right") - 1
-        np.maximum(idx, 0, out=idx)
-        q = table[idx]  # (..., 14)
-        tau = t - q[..., _T0]
-        c, s = self.system.cs(tau)
-        v = q[..., _AV] + q[..., _BV] * tau + c * q[..., _WV] + s * q[..., _GWV]
-        r = q[..., _AR] + q[..., _BR] * tau + c * q[..., _WR] + s * q[..., _GWR]
-        psi = q[..., _PSI0] + self.system.k * (
-            (q[..., _AR] + 0.5 * q[..., _BR] * tau) * tau + (c - 1.0) * q[..., _UR]
-            + s * q[..., _GUR])
-        return v, r, psi, q[..., _D0] + q[..., _RATE] * tau
+            out = self._piece_values(0, flat)
+        else:
+            out = np.empty((4, flat.size))
+            starts = np.asarray(self.starts)
+            if flat.size < 2 or bool((flat[1:] >= flat[:-1]).all()):
+                # Sorted times: each piece is one contiguous slice.
+                cuts = np.searchsorted(flat, starts, side="left")
+                cuts[0] = 0
+                ends = [*cuts[1:].tolist(), flat.size]
+                for j, (a, b) in enumerate(zip(cuts.tolist(), ends, strict=True)):
+                    if b > a:
+                        out[:, a:b] = self._piece_values(j, flat[a:b])
+            else:
+                idx = np.maximum(np.searchsorted(starts, flat, side="right") - 1, 0)
+                for j in np.unique(idx).tolist():
+                    mask = idx == j
+                    out[:, mask] = self._piece_values(j, flat[mask])
+        return (out[0].reshape(shape), out[1].reshape(shape), out[2].reshape(shape),
+                out[3].reshape(shape))

@@ -7,7 +7,7 @@ import math
 from typing import Any
 
 import pytest
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, assume, given, note, settings
 from hypothesis import strategies as st
 
 import simcore
@@ -48,6 +48,7 @@ def relative_close(a: float, b: float, rel: float, floor: float) -> bool:
 def test_turning_metrics_match_tight_solve_ivp(ship: dict[str, Any], rudder: float, port: bool,
                                                speed: float, rate: float | None) -> None:
     rudder_deg = rudder if port else -rudder
+    note(repr(ship))
     request = {"ship": ship, "manoeuvre": {"kind": "turning_circle", "speed_kn": speed,
                                            "rudder_deg": rudder_deg, "rudder_rate_deg_s": rate}}
     try:
