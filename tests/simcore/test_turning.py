@@ -167,3 +167,23 @@ def test_cap_before_360_is_an_error() -> None:
             "kind": "turning_circle", "speed_kn": 0.05, "rudder_deg": -0.2}})
     assert info.value.errors[0]["type"] == "duration_cap"
     assert info.value.errors[0]["loc"] == ["manoeuvre", "rudder_deg"]
+
+
+@pytest.mark.parametrize("rate", [None, 1.0])
+def test_nearly_neutral_ship_with_ramp_matches_solve_ivp(rate: float | None) -> None:
+    """C ~ 1.6e-9 (slow pole -1e-4 L/U): the corner case that broke the A^-2 ramp solution."""
+    length, beam = 20.0, 2.4
+    draught = 0.6
+    ship = {"length_m": length, "beam_m": beam, "draught_m": draught, "block_coefficient": 0.85,
+            "mass_t": 1.025 * 0.85 * length * beam * draught * 1.03, "xcg_m": 0.6,
+            "radius_of_gyration_ratio": 0.22, "rudder_area_m2": length * draught * 0.03,
+            "rudder_lift_slope_per_deg": 0.015}
+    result = simcore.simulate({"ship": ship, "manoeuvre": {
+        "kind": "turning_circle", "speed_kn": 5.0, "rudder_deg": -5.0,
+        "rudder_rate_deg_s": rate}})
+    assert 0 < result["model"]["stability_C"] < 1e-8
+    m = result["metrics"]
+    ref = turning_reference(result["model"], -5.0, rate, m["duration_s"], 1.0)
+    for key in METRICS:
+        floor = 1e-3 * length if key.endswith("_m") else 0.0
+        assert relative_close(m[key], ref[key], 1e-8, floor), (key, m[key], ref[key])
