@@ -37,6 +37,9 @@ FloatArray = NDArray[np.float64]
 SINGULAR_RELATIVE_C = 1e-13
 # Eigenvalues count as well separated when omega >= this fraction of the largest modulus.
 SEPARATED = 0.05
+# A slow pole below this fraction of the fast one makes A^-1 cancel (error ~ eps |l2/l1|):
+# such nearly neutral ships use the phi form for every piece, not only for ramps.
+NEAR_NEUTRAL = 1e-2
 
 
 class SingularSystem(ValueError):
@@ -242,7 +245,8 @@ class Piecewise:
 
     * "putzer" (default): (1, tau, tau^2, c, s) with the particular solution of the module
       docstring, which needs A^-1 (and A^-2 for a ramp).
-    * "phi" (ramps of a system with real, well separated eigenvalues): the variation-of-constants
+    * "phi" (ramps, and every piece of a nearly neutral ship, when the eigenvalues are real and
+      well separated): the variation-of-constants
       form z = Phi z0 + (C1 I + S1 G) B delta0 + (C2 I + S2 G) B rate with C_k, S_k from
       tau^k phi_k(lambda_i tau); it never inverts A, so a nearly neutral ship (C -> 0), whose
       A^-2 would cancel catastrophically, stays exact to rounding. Basis (1, tau, c, s, C1, S1,
@@ -261,7 +265,8 @@ class Piecewise:
         sy = self.system
         k = sy.k
         g00, g11 = sy.a00 - sy.mu, sy.a11 - sy.mu
-        if rate != 0.0 and sy.kind == "real" and sy.omega >= SEPARATED * sy.rate_scale:
+        if sy.kind == "real" and sy.omega >= SEPARATED * sy.rate_scale and (
+                rate != 0.0 or abs(sy.lam1) < NEAR_NEUTRAL * abs(sy.lam2)):
             gz_v, gz_r = g00 * v0 + sy.a01 * r0, sy.a10 * v0 + g11 * r0
             gb_v, gb_r = g00 * sy.b0 + sy.a01 * sy.b1, sy.a10 * sy.b0 + g11 * sy.b1
             rows: tuple[tuple[float, ...], ...] = (
