@@ -336,11 +336,19 @@ class Piecewise:
     def state(self, t: float) -> tuple[float, float, float, float]:
         """(v', r', psi [rad], delta [rad]) at time t."""
         j = self.piece_index(t)
-        kind, rows = self.rows[j]
-        basis = self._basis_scalar(kind, t - self.starts[j])
-        v, r, psi, delta = (sum(c * b for c, b in zip(row, basis, strict=True))
-                            for row in rows)
-        return v, r, psi, delta
+        kind, (rv, rr, rp, rd) = self.rows[j]
+        tau = t - self.starts[j]
+        if kind == "putzer":
+            c, s = self.system.cs_scalar(tau)
+            return (rv[0] + rv[1] * tau + rv[3] * c + rv[4] * s,
+                    rr[0] + rr[1] * tau + rr[3] * c + rr[4] * s,
+                    rp[0] + (rp[1] + rp[2] * tau) * tau + rp[3] * c + rp[4] * s,
+                    rd[0] + rd[1] * tau)
+        b = self._basis_scalar(kind, tau)
+        return (sum(x * y for x, y in zip(rv, b, strict=True)),
+                sum(x * y for x, y in zip(rr, b, strict=True)),
+                sum(x * y for x, y in zip(rp, b, strict=True)),
+                rd[0] + rd[1] * tau)
 
     def derivatives(self, t: float) -> tuple[float, float, float, float]:
         """v', r' and their time derivatives dv'/dt, dr'/dt at t."""

@@ -79,6 +79,12 @@ def preset_names() -> tuple[str, ...]:
     return tuple(_PRESETS)
 
 
+def preset_ship(name: str) -> dict[str, Any]:
+    """The preset's ship fields without copying (read-only use; unknown names raise KeyError)."""
+    ship: dict[str, Any] = _PRESETS[name]["ship"]
+    return ship
+
+
 def get_preset(name: str) -> dict[str, Any]:
     """The ship request block of a preset, with every field (a fresh copy)."""
     if name not in _PRESETS:

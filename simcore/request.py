@@ -13,7 +13,7 @@ from typing import Any
 from . import limits
 from .errors import InvalidRequest, field_error
 from .limits import FIELDS, Limit
-from .presets import get_preset, preset_names
+from .presets import preset_names, preset_ship
 
 Loc = list[str | int]
 
@@ -159,7 +159,7 @@ def parse_ship(block: Any, errors: _Errors | None = None) -> ShipParticulars:
                  "unknown_preset")
         preset = None
     else:
-        merged.update(get_preset(preset))
+        merged.update(preset_ship(preset))
     merged.update({k: v for k, v in raw.items() if k != "preset" and v is not None})
 
     values: dict[str, float] = {}

@@ -12,23 +12,26 @@ from collections.abc import Callable
 ValueAndSlope = Callable[[float], tuple[float, float]]
 
 _MAX_MARCH = 20000
+# Newton stops once a step is below this (relative): the next one would be ~1e-16 or less.
+_STEP_TOL = 1e-9
 
 
 def first_crossing(f: ValueAndSlope, t_lo: float, t_max: float, h0: float,
                    h_max: float) -> float | None:
     """First t in (t_lo, t_max] where f changes from negative to >= 0, or None.
 
-    Steps are predicted from the slope (Newton's step, 20 % enlarged, between h0/1000 and
-    h_max) so a monotone approach takes a handful of evaluations; h_max bounds the step so that
-    an oscillating f cannot cross twice unseen.
+    Steps are predicted from the slope (Newton's step, 20 % enlarged, at least h0/1000 and at
+    most h_max) so a monotone approach takes a handful of evaluations; h_max bounds the step so
+    that an oscillating f cannot cross twice unseen. A non-finite f (a diverging unstable ship)
+    ends the search.
     """
-    t, fv, df = t_lo, *f(t_lo)
+    t, (fv, df) = t_lo, f(t_lo)
     if fv >= 0.0:
         return t_lo
     h = h0
     h_min = h0 * 1e-3
     for _ in range(_MAX_MARCH):
-        if t >= t_max:
+        if t >= t_max or not math.isfinite(fv):
             return None
         if df > 0.0:
             step = min(max(1.2 * (-fv / df), h_min), h_max)
@@ -43,28 +46,33 @@ def first_crossing(f: ValueAndSlope, t_lo: float, t_max: float, h0: float,
     return None
 
 
-def refine(f: ValueAndSlope, a: float, fa: float, da: float, b: float, fb: float,
-           db: float) -> float:
-    """Root of f in [a, b] with fa < 0 <= fb: Newton, falling back to bisection."""
-    # Start from the end with the smaller residual.
-    if -fa < fb:
-        t, ft, dt = a, fa, da
-    else:
-        t, ft, dt = b, fb, db
-    for _ in range(200):
-        if ft == 0.0:
-            return t
+def refine(f: ValueAndSlope, a: float, fa: float, da: float | None, b: float, fb: float,
+           db: float | None) -> float:
+    """Root of f in [a, b] with fa < 0 <= fb: Newton, falling back to bisection.
+
+    Slopes may be unknown (None): the first iterate is then the secant point.
+    """
+    if fb == 0.0:
+        return b
+    if da is not None and db is not None:
+        t, ft, dt = (a, fa, da) if -fa < fb else (b, fb, db)
         t_new = t - ft / dt if dt != 0.0 else math.nan
+    else:
+        t_new = a - fa * (b - a) / (fb - fa)
+    for _ in range(200):
         if not (a < t_new < b):
             t_new = 0.5 * (a + b)
-        if abs(t_new - t) <= 1e-15 * max(1.0, abs(t)):
-            return t_new
         t = t_new
         ft, dt = f(t)
-        if ft >= 0.0:
+        if ft == 0.0:
+            return t
+        if ft > 0.0:
             b = t
         else:
             a = t
+        t_new = t - ft / dt if dt != 0.0 else math.nan
+        if abs(t_new - t) <= _STEP_TOL * max(1.0, abs(t)) and a <= t_new <= b:
+            return t_new
         if b - a <= 4e-16 * max(1.0, abs(b)):
             return t
     return t

@@ -58,10 +58,12 @@ def march_steps(system: LinearSystem, delta_rad: float) -> tuple[float, float]:
     if r_ref <= 0.0:
         r_ref = abs(system.k * system.b1 * delta_rad) / max(fast, 1e-12)
     h_heading = (0.5 * math.pi) / max(r_ref, 1e-12)
-    h_max = h_heading
-    if system.kind == "complex":
-        h_max = min(h_max, 0.5 * math.pi / system.omega)
-    h0 = min(h_max, 1.0 / max(fast, 1e-12))
+    # Real eigenvalues: heading and yaw rate are sums of two exponentials and a polynomial, and
+    # every search starts where its function is monotone, so steps need no upper bound.
+    h_max = math.inf
+    if system.kind != "real":
+        h_max = min(h_heading, 0.5 * math.pi / system.omega if system.omega else h_heading)
+    h0 = min(h_heading, 1.0 / max(fast, 1e-12))
     return h0, h_max
 
 

@@ -108,16 +108,13 @@ def transverse_extremes(pw: Piecewise, track: TrackIntegral, t_end: float,
     roots: list[float] = []
     for i in sign_change:
         a, b = float(t_nodes[i]), float(t_nodes[i + 1])
-        rising = g[i] < 0.0
-        sgn = 1.0 if rising else -1.0
+        sgn = 1.0 if g[i] < 0.0 else -1.0
 
         def f(t: float, sgn: float = sgn) -> tuple[float, float]:
             val, slope = y_rate_and_slope(pw, t)
             return sgn * val, sgn * slope
 
-        fa, da = f(a)
-        fb, db = f(b)
-        roots.append(refine(f, a, fa, da, b, fb, db))
+        roots.append(refine(f, a, sgn * float(g[i]), None, b, sgn * float(g[i + 1]), None))
     # Also roots between t = 0 and the first node, or the last node and t_end, are impossible
     # to miss in practice: dy/dt(0) = 0 is the start itself (an endpoint candidate).
     if roots:
