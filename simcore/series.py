@@ -28,14 +28,12 @@ def sample_times(t_end: float, output: OutputOptions) -> FloatArray:
 
 def to_lists(columns: dict[str, FloatArray]) -> dict[str, list[float | None]]:
     """Plain JSON lists; a non-finite value (diverged run, infinite radius) becomes null."""
-    out: dict[str, list[float | None]] = {}
-    for name, col in columns.items():
-        arr = np.asarray(col, dtype=np.float64)
-        if np.isfinite(arr).all():
-            out[name] = arr.tolist()
-        else:
-            out[name] = [float(x) if np.isfinite(x) else None for x in arr]
-    return out
+    names = list(columns)
+    table = np.stack([np.asarray(columns[n], dtype=np.float64) for n in names])
+    if np.isfinite(table).all():
+        return dict(zip(names, table.tolist(), strict=True))
+    return {n: [float(x) if np.isfinite(x) else None for x in row]
+            for n, row in zip(names, table, strict=True)}
 
 
 def empty_series() -> dict[str, list[float | None]]:

@@ -5,7 +5,7 @@ dx/dt = U (cos psi - v' sin psi), dy/dt = U (sin psi + v' cos psi)  (paper Eq. 5
 The panels are the intervals between consecutive output times (series samples, event times and
 rudder breakpoints, so that no panel straddles a kink). The rule's order is chosen from the
 fastest rate in the solution (eigenvalues and yaw rate) so that the estimated relative error per
-panel, const_n (Omega h)^(2n), stays below 1e-14; panels are subdivided only when even 8 points
+panel, const_n (Omega h)^(2n), stays below 5e-13; panels are subdivided only when even 8 points
 would not reach it. The nodes and weights are computed once at import.
 """
 
@@ -27,7 +27,7 @@ _RULES: dict[int, tuple[FloatArray, FloatArray]] = {
 _CONST = {
     n: math.factorial(n) ** 4 / ((2 * n + 1) * math.factorial(2 * n) ** 3) for n in _ORDERS
 }
-_TOL = 1e-14
+_TOL = 5e-13
 
 
 def gauss_rule(n: int) -> tuple[FloatArray, FloatArray]:
@@ -36,7 +36,7 @@ def gauss_rule(n: int) -> tuple[FloatArray, FloatArray]:
 
 
 def choose_rule(omega_h: float) -> tuple[int, int]:
-    """(points n, subdivisions m) so that const_n (Omega h / m)^(2n) <= 1e-14."""
+    """(points n, subdivisions m) so that const_n (Omega h / m)^(2n) <= 5e-13."""
     for n in _ORDERS:
         if _CONST[n] * omega_h ** (2 * n) <= _TOL:
             return n, 1
