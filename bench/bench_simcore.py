@@ -50,7 +50,8 @@ def median_time(fn: Callable[[], object], repeat: int, number: int) -> float:
     return statistics.median(times)
 
 
-def make_baseline(model: dict[str, Any], method: str, rtol: float) -> Callable[[], dict[str, float]]:
+def make_baseline(model: dict[str, Any], method: str,
+                  rtol: float) -> Callable[[], dict[str, float]]:
     d = model["derivatives"]
     m, iz, xg = model["m_prime"], model["Iz_prime"], model["xG_prime"]
     big_m = np.array([[m - d["Yvdot"], -(d["Yrdot"] - m * xg)],
