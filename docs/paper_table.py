@@ -30,7 +30,8 @@ PRINTED: dict[str, float] = {
 }
 ROWS = (
     ("transfer_m", "Transfer (m)"), ("max_transverse_m", "Maximum transverse (m)"),
-    ("min_transverse_m", "Minimum transverse (m)"), ("tactical_diameter_m", "Tactical diameter (m)"),
+    ("min_transverse_m", "Minimum transverse (m)"),
+    ("tactical_diameter_m", "Tactical diameter (m)"),
     ("advance_m", "Advance (m)"), ("tactical_diameter_over_length", "Tactical diameter / L"),
     ("steady_turning_radius_m", "Steady turning radius (m)"),
     ("time_to_90_deg_s", "Time to 90 deg (s)"), ("time_to_180_deg_s", "Time to 180 deg (s)"),
