@@ -9,8 +9,8 @@ Run:  .venv/bin/python bench/bench_simcore.py  [--quick]
    so the ratio is at equal (in fact better) accuracy for simcore.
 2. ``simcore.sweep`` over 1,000 rudder angles.
 Targets: simulate <= 0.5 ms median (aim 0.3 ms) and >= 16x faster than the baseline; the sweep
-<= 50 ms. Medians of repeated timings; the machine may be shared, so the ratio is the robust
-figure.
+<= 50 ms. Medians of repeated timings; simulate and the baseline are timed in alternating blocks
+so that both see the same load on a shared machine (the ratio is the robust figure).
 """
 
 from __future__ import annotations
@@ -48,6 +48,25 @@ def median_time(fn: Callable[[], object], repeat: int, number: int) -> float:
             fn()
         times.append((time.perf_counter() - t0) / number)
     return statistics.median(times)
+
+
+def interleaved(a: Callable[[], object], na: int, b: Callable[[], object], nb: int,
+                repeat: int) -> tuple[float, float]:
+    """Medians of a and b timed in alternating blocks, so both see the same machine load."""
+    a()
+    b()
+    ta, tb = [], []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for _ in range(na):
+            a()
+        t1 = time.perf_counter()
+        for _ in range(nb):
+            b()
+        t2 = time.perf_counter()
+        ta.append((t1 - t0) / na)
+        tb.append((t2 - t1) / nb)
+    return statistics.median(ta), statistics.median(tb)
 
 
 def make_baseline(model: dict[str, Any], method: str,
@@ -120,8 +139,7 @@ def main() -> int:
     err_exact = max_rel_error(result["metrics"], truth, model["length_m"])
     err_base = max_rel_error(baseline(), truth, model["length_m"])
 
-    t_exact = median_time(lambda: simcore.simulate(REQUEST), repeat, 50)
-    t_base = median_time(baseline, max(5, repeat // 3), 3)
+    t_exact, t_base = interleaved(lambda: simcore.simulate(REQUEST), 40, baseline, 2, repeat)
     angles = np.linspace(-35.0, 35.0, 1000)
     angles = np.where(angles == 0.0, 0.01, angles).tolist()
     sweep_req = {"ship": {"preset": "paper-table1"},

@@ -10,12 +10,18 @@ from __future__ import annotations
 from typing import Any
 
 from .derivatives import LinearModel
-from .linear import build_system
+from .linear import LinearSystem, build_system, system_from_matrices
 
 
-def nomoto_prime(model: LinearModel) -> dict[str, Any]:
+def nomoto_prime(model: LinearModel, system: LinearSystem | None = None) -> dict[str, Any]:
     """K', T', T1', T2', T3' in the prime system (time unit L/U), or None where undefined."""
-    sy = build_system(model, 1.0, 1.0)
+    if system is None:
+        sy = build_system(model, 1.0, 1.0)
+    else:  # the same matrices in prime time: divide by k = U/L
+        k = system.k
+        sy = system_from_matrices((system.a00 / k, system.a01 / k, system.a10 / k,
+                                   system.a11 / k), (system.b0 / k, system.b1 / k), 1.0, 1.0,
+                                  1.0, system.det / (k * k))
     num0 = sy.a10 * sy.b0 - sy.a00 * sy.b1  # r/delta numerator = b1 s + num0
     out: dict[str, Any] = {"K": None, "T": None, "T1": None, "T2": None, "T3": None}
     out["K"] = num0 / sy.det
@@ -34,9 +40,10 @@ def nomoto_prime(model: LinearModel) -> dict[str, Any]:
 
 
 def model_block(model: LinearModel, length_m: float, speed_m_s: float | None,
-                water_density_kg_m3: float) -> dict[str, Any]:
+                water_density_kg_m3: float,
+                system: LinearSystem | None = None) -> dict[str, Any]:
     """The response's ``model`` block (contract names plus documented additions)."""
-    nomoto = nomoto_prime(model)
+    nomoto = nomoto_prime(model, system)
     block: dict[str, Any] = {
         "name": "linear",
         "length_m": length_m,

@@ -135,6 +135,6 @@ DURATION_CAP_S = 10800.0
 # With duration_s null the turning circle runs to 10 % beyond the time of the 360 deg heading.
 TURNING_MARGIN_FRACTION = 0.10
 # Default series: this many points evenly spaced over the run (t = 0 and the end included).
-DEFAULT_SERIES_POINTS = 361
+DEFAULT_SERIES_POINTS = 241
 MAX_SERIES_POINTS = 20001
 MAX_FIXED_STEPS = 2_000_000

@@ -317,6 +317,8 @@ class Piecewise:
 
     # -- scalar evaluation (root finding) ---------------------------------------------------
     def piece_index(self, t: float) -> int:
+        if len(self.starts) == 1:
+            return 0
         return max(bisect.bisect_right(self.starts, t) - 1, 0)
 
     def _basis_scalar(self, kind: str, tau: float) -> tuple[float, ...]:

@@ -6,12 +6,14 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import NDArray
 
 from .linear import FloatArray, Piecewise
 from .request import OutputOptions
 from .series import sample_times
 from .trajectory import TrackIntegral, integrate_track, transverse_extremes
 
+IntArray = NDArray[np.intp]
 RAD = math.pi / 180.0
 
 
@@ -36,19 +38,31 @@ class Finished:
     track: TrackIntegral
 
 
+def merge_times(grid: FloatArray, extra: list[float]) -> tuple[FloatArray, IntArray]:
+    """Sorted union of a sorted grid and a few sorted extra times, and where the grid went."""
+    pos = np.searchsorted(grid, extra)
+    keep = [i for i, (p, t) in enumerate(zip(pos.tolist(), extra, strict=True))
+            if not (p < grid.size and grid[p] == t)]
+    if not keep:
+        return grid, np.arange(grid.size)
+    merged: FloatArray = np.insert(grid, pos[keep], np.asarray(extra)[keep])
+    idx: IntArray = np.arange(grid.size) + np.searchsorted(pos[keep], np.arange(grid.size),
+                                                           side="right")
+    return merged, idx
+
+
 def finish(pw: Piecewise, t_end: float, events: dict[str, float],
            output: OutputOptions) -> Finished:
     """Sample the series on [0, t_end] and integrate x, y exactly at samples and events."""
     t_series = sample_times(t_end, output)
     v_s, r_s, psi_s, delta_s = pw.evaluate(t_series)
     sy = pw.system
-    peak_v = float(np.max(np.abs(v_s)))
-    peak_r = float(np.max(np.abs(r_s)))
+    peak_v = float(abs(v_s).max())
+    peak_r = float(abs(r_s).max())
     rate_scale = max(sy.rate_scale, peak_r * sy.k)
-    inside = [t for t in (*pw.starts[1:], *events.values()) if 0.0 < t < t_end]
-    boundaries = np.unique(np.concatenate((t_series, np.asarray(inside, dtype=np.float64))))
+    inside = sorted({t for t in (*pw.starts[1:], *events.values()) if 0.0 < t < t_end})
+    boundaries, idx = merge_times(t_series, inside)
     track = integrate_track(pw, boundaries, rate_scale)
-    idx = np.searchsorted(boundaries, t_series)
     x_s, y_s = track.x_m[idx], track.y_m[idx]
     positions: dict[str, tuple[float, float]] = {}
     for name, t in events.items():

@@ -18,7 +18,10 @@ def sample_times(t_end: float, output: OutputOptions) -> FloatArray:
     step (the last interval may be shorter so that t_end itself is a sample).
     """
     if output.series_dt_s is None:
-        return np.linspace(0.0, t_end, limits.DEFAULT_SERIES_POINTS)
+        n = limits.DEFAULT_SERIES_POINTS
+        grid: FloatArray = np.arange(n, dtype=np.float64) * (t_end / (n - 1))
+        grid[-1] = t_end
+        return grid
     n = min(math.floor(t_end / output.series_dt_s + 1e-9), limits.MAX_SERIES_POINTS - 1)
     t: FloatArray = np.arange(n + 1, dtype=np.float64) * output.series_dt_s
     if t[-1] < t_end * (1 - 1e-12):

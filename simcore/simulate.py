@@ -95,7 +95,7 @@ def simulate(request: dict[str, Any]) -> dict[str, Any]:
     ship, man = req.ship, req.manoeuvre
     model = build_model(ship)
     system = _system(model, man.speed_m_s, ship.length_m)
-    block = model_block(model, ship.length_m, man.speed_m_s, ship.water_density_kg_m3)
+    block = model_block(model, ship.length_m, man.speed_m_s, ship.water_density_kg_m3, system)
     warnings = stability_warnings(model, block["nomoto"]["T1_s"], block["length_over_speed_s"])
     run = _exact(system, man, req.output)
     response_extra: dict[str, Any] = {}
