@@ -11,7 +11,7 @@ from numpy.typing import NDArray
 from .linear import FloatArray, Piecewise
 from .request import OutputOptions
 from .series import sample_times
-from .trajectory import TrackIntegral, integrate_track, transverse_extremes
+from .trajectory import TrackIntegral, integrate_track, position_at, y_rate_roots
 
 IntArray = NDArray[np.intp]
 RAD = math.pi / 180.0
@@ -55,24 +55,32 @@ def finish(pw: Piecewise, t_end: float, events: dict[str, float],
            output: OutputOptions) -> Finished:
     """Sample the series on [0, t_end] and integrate x, y exactly at samples and events."""
     t_series = sample_times(t_end, output)
-    v_s, r_s, psi_s, delta_s = pw.evaluate(t_series)
+    inside = sorted({t for t in pw.starts[1:] if 0.0 < t < t_end})
+    if inside:  # rudder breakpoints become panel ends too, so no panel straddles a kink
+        boundaries, idx = merge_times(t_series, inside)
+    else:
+        boundaries, idx = t_series, None
+    v_b, r_b, psi_b, delta_b = pw.evaluate(boundaries)
     sy = pw.system
-    peak_v = float(abs(v_s).max())
-    peak_r = float(abs(r_s).max())
-    rate_scale = max(sy.rate_scale, peak_r * sy.k)
-    inside = sorted({t for t in (*pw.starts[1:], *events.values()) if 0.0 < t < t_end})
-    boundaries, idx = merge_times(t_series, inside)
-    track = integrate_track(pw, boundaries, rate_scale)
-    x_s, y_s = track.x_m[idx], track.y_m[idx]
-    positions: dict[str, tuple[float, float]] = {}
-    for name, t in events.items():
-        if 0.0 <= t <= t_end:
-            j = int(np.searchsorted(boundaries, t))
-            positions[name] = (float(track.x_m[j]), float(track.y_m[j]))
-    y_max, y_min = transverse_extremes(pw, track, t_end, float(y_s[-1]))
+    peak_v = float(abs(v_b).max())
+    peak_r = float(abs(r_b).max())
+    track = integrate_track(pw, boundaries, max(sy.rate_scale, peak_r * sy.k))
+    roots = y_rate_roots(pw, track)
+    names = [name for name, t in events.items() if 0.0 <= t <= t_end]
+    times = [events[name] for name in names] + roots
+    xy = position_at(pw, track, np.asarray(times)).tolist() if times else []
+    positions = {name: (p.real, p.imag) for name, p in zip(names, xy, strict=False)}
+    y_end = float(track.y_m[-1])
+    y_candidates = [0.0, y_end, *(p.imag for p in xy[len(names):])]
+    if idx is not None:
+        v_b, r_b, psi_b, delta_b = v_b[idx], r_b[idx], psi_b[idx], delta_b[idx]
+        x_s, y_s = track.x_m[idx], track.y_m[idx]
+    else:
+        x_s, y_s = track.x_m, track.y_m
     columns = {
-        "t_s": t_series, "x_m": x_s, "y_m": y_s, "psi_deg": psi_s / RAD,
-        "r_deg_s": r_s * (sy.k / RAD), "v_m_s": v_s * sy.speed_m_s,
-        "rudder_deg": delta_s / RAD,
+        "t_s": t_series, "x_m": x_s, "y_m": y_s, "psi_deg": psi_b * (1.0 / RAD),
+        "r_deg_s": r_b * (sy.k / RAD), "v_m_s": v_b * sy.speed_m_s,
+        "rudder_deg": delta_b * (1.0 / RAD),
     }
-    return Finished(columns, peak_v, peak_r, positions, y_max, y_min, track)
+    return Finished(columns, peak_v, peak_r, positions, max(y_candidates), min(y_candidates),
+                    track)

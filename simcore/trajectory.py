@@ -15,6 +15,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import NDArray
 
 from .linear import FloatArray, Piecewise
 from .roots import refine
@@ -50,41 +51,51 @@ class TrackIntegral:
     y_m: FloatArray
     nodes: FloatArray  # quadrature nodes (flattened, increasing)
     y_rate: FloatArray  # dy/dt at the nodes
-    fine_t: FloatArray  # panel boundaries actually used
-    fine_y: FloatArray
+    fine_t: FloatArray  # panel ends actually used
+    fine_xy: NDArray[np.complex128]  # x + i y at the panel ends
     order: int
+
+
+def _track_rate(pw: Piecewise, t: FloatArray) -> NDArray[np.complex128]:
+    """dx/dt + i dy/dt = U (1 + i v') e^(i psi) at the times t."""
+    v, _, psi, _ = pw.evaluate(t)
+    rate: NDArray[np.complex128] = np.exp(1j * psi) * (1.0 + 1j * v)
+    rate *= pw.system.speed_m_s
+    return rate
 
 
 def integrate_track(pw: Piecewise, boundaries: FloatArray, rate: float) -> TrackIntegral:
     """x, y at each of the sorted ``boundaries`` (boundaries[0] is the start, x = y = 0)."""
-    speed = pw.system.speed_m_s
     h = np.diff(boundaries)
     n, m = choose_rule(rate * float(h.max()) if h.size else 0.0)
     if m > 1:
         frac = np.arange(m) / m
         fine = np.concatenate(((boundaries[:-1, None] + h[:, None] * frac).ravel(),
                                boundaries[-1:]))
+        half = 0.5 * np.diff(fine)
     else:
         fine = boundaries
+        half = 0.5 * h
     xi, wts = _RULES[n]
-    half = 0.5 * np.diff(fine)
-    mid = 0.5 * (fine[1:] + fine[:-1])
-    nodes = mid[:, None] + half[:, None] * xi
-    v, _, psi, _ = pw.evaluate(nodes)
-    cp, sp = np.cos(psi), np.sin(psi)
-    x_rate = speed * (cp - v * sp)
-    y_rate = speed * (sp + v * cp)
-    fine_x = np.empty(fine.size)
-    fine_y = np.empty(fine.size)
-    fine_x[0] = 0.0
-    fine_y[0] = 0.0
-    np.cumsum((x_rate @ wts) * half, out=fine_x[1:])
-    np.cumsum((y_rate @ wts) * half, out=fine_y[1:])
-    if m > 1:
-        x, y = fine_x[::m], fine_y[::m]
-    else:
-        x, y = fine_x, fine_y
-    return TrackIntegral(x, y, nodes.ravel(), y_rate.ravel(), fine, fine_y, n)
+    nodes = (fine[:-1] + half)[:, None] + half[:, None] * xi
+    rate_c = _track_rate(pw, nodes)
+    fine_xy = np.empty(fine.size, dtype=np.complex128)
+    fine_xy[0] = 0.0
+    np.cumsum((rate_c @ wts) * half, out=fine_xy[1:])
+    xy = fine_xy[::m] if m > 1 else fine_xy
+    return TrackIntegral(xy.real, xy.imag, nodes.ravel(), rate_c.imag.ravel(), fine, fine_xy, n)
+
+
+def position_at(pw: Piecewise, track: TrackIntegral, times: FloatArray) -> NDArray[np.complex128]:
+    """x + i y at arbitrary times inside the run: the panel start's value plus one more panel."""
+    fine = track.fine_t
+    j = np.clip(np.searchsorted(fine, times, side="right") - 1, 0, fine.size - 2)
+    a = fine[j]
+    xi, wts = _RULES[track.order]
+    half = 0.5 * (times - a)
+    nodes = (a + half)[:, None] + half[:, None] * xi
+    out: NDArray[np.complex128] = track.fine_xy[j] + (_track_rate(pw, nodes) @ wts) * half
+    return out
 
 
 def y_rate_and_slope(pw: Piecewise, t: float) -> tuple[float, float]:
@@ -98,15 +109,13 @@ def y_rate_and_slope(pw: Piecewise, t: float) -> tuple[float, float]:
     return u * (sp + v * cp), u * (cp * psi_dot + v_dot * cp - v * sp * psi_dot)
 
 
-def transverse_extremes(pw: Piecewise, track: TrackIntegral, t_end: float,
-                        y_end: float) -> tuple[float, float]:
-    """Signed (max y, min y) over [0, t_end]: endpoints and every root of dy/dt (Newton)."""
+def y_rate_roots(pw: Piecewise, track: TrackIntegral) -> list[float]:
+    """Every time in the run where dy/dt changes sign (Newton inside node brackets)."""
     g = track.y_rate
     t_nodes = track.nodes
     sign_change = np.nonzero((g[:-1] * g[1:] < 0.0) | ((g[1:] == 0.0) & (g[:-1] != 0.0)))[0]
-    candidates = [0.0, y_end]
     roots: list[float] = []
-    for i in sign_change:
+    for i in sign_change.tolist():
         a, b = float(t_nodes[i]), float(t_nodes[i + 1])
         sgn = 1.0 if g[i] < 0.0 else -1.0
 
@@ -115,22 +124,5 @@ def transverse_extremes(pw: Piecewise, track: TrackIntegral, t_end: float,
             return sgn * val, sgn * slope
 
         roots.append(refine(f, a, sgn * float(g[i]), None, b, sgn * float(g[i + 1]), None))
-    # Also roots between t = 0 and the first node, or the last node and t_end, are impossible
-    # to miss in practice: dy/dt(0) = 0 is the start itself (an endpoint candidate).
-    if roots:
-        candidates.extend(y_at(pw, track, np.asarray(roots)).tolist())
-    return max(candidates), min(candidates)
-
-
-def y_at(pw: Piecewise, track: TrackIntegral, times: FloatArray) -> FloatArray:
-    """y at arbitrary times inside the run: the panel start's value plus one more panel."""
-    fine = track.fine_t
-    j = np.clip(np.searchsorted(fine, times, side="right") - 1, 0, fine.size - 2)
-    a = fine[j]
-    xi, wts = _RULES[track.order]
-    half = 0.5 * (times - a)
-    nodes = (a + half)[:, None] + half[:, None] * xi
-    v, _, psi, _ = pw.evaluate(nodes)
-    y_rate = pw.system.speed_m_s * (np.sin(psi) + v * np.cos(psi))
-    result: FloatArray = track.fine_y[j] + (y_rate @ wts) * half
-    return result
+    # dy/dt(0) = 0 is the start itself, an endpoint candidate of the extremes.
+    return roots
