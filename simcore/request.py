@@ -163,8 +163,7 @@ def parse_ship(block: Any, errors: _Errors | None = None) -> ShipParticulars:
     merged.update({k: v for k, v in raw.items() if k != "preset" and v is not None})
 
     values: dict[str, float] = {}
-    for name in SHIP_FIELDS:
-        limit = FIELDS[f"ship.{name}"]
+    for name, limit in _SHIP_LIMITS:
         if name not in merged:
             if limit.default is not None:
                 values[name] = limit.default
@@ -206,6 +205,7 @@ def parse_ship(block: Any, errors: _Errors | None = None) -> ShipParticulars:
     )
 
 
+_SHIP_LIMITS: tuple[tuple[str, Limit], ...] = tuple((n, FIELDS[f"ship.{n}"]) for n in SHIP_FIELDS)
 _PLACEHOLDER_SHIP = ShipParticulars(1.0, 0.1, 0.05, 0.5, 1.0, 0.0, 0.25, 1025.0, 1.0, 0.02, -0.5)
 
 
