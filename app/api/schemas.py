@@ -11,15 +11,12 @@ from __future__ import annotations
 from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
+from simcore import limits as _limits
 
-try:
-    from simcore import limits as _limits
-
-    LIMITS: dict[str, Any] = dict(getattr(_limits, "FIELDS", {}))
-except ImportError:  # only while simcore is not merged; ranges then come from simcore at run time
-    LIMITS = {}
-
-MAX_SPIRAL_ANGLES = 61
+LIMITS: dict[str, Any] = dict(_limits.FIELDS)
+for _name in _limits.DERIVATIVE_NAMES:
+    LIMITS[f"ship.derivatives.{_name}"] = _limits.DERIVATIVE_LIMIT
+SPIRAL_ANGLE = _limits.FIELDS["manoeuvre.rudder_angles_deg[]"]
 
 
 def limited(key: str, description: str = "") -> Any:
@@ -32,7 +29,7 @@ def limited(key: str, description: str = "") -> Any:
         unit = getattr(limit, "unit", "") or ""
         help_text = getattr(limit, "help", "") or description
         if low is not None:
-            kwargs["ge"] = low
+            kwargs["gt" if getattr(limit, "exclusive_min", False) else "ge"] = low
         if high is not None:
             kwargs["le"] = high
         default = getattr(limit, "default", None)
@@ -81,6 +78,7 @@ class Ship(Strict):
     rudder_area_m2: float | None = limited("ship.rudder_area_m2", "rudder area A_R")
     rudder_lift_slope_per_deg: float | None = limited(
         "ship.rudder_lift_slope_per_deg", "rudder lift slope dC_L/dδ per degree")
+    rudder_x_ratio: float | None = limited("ship.rudder_x_ratio", "rudder position x_R/L")
     derivatives: Derivatives | None = None
 
 
@@ -92,12 +90,16 @@ class Manoeuvre(Strict):
     rudder_rate_deg_s: float | None = limited(
         "manoeuvre.rudder_rate_deg_s", "rudder rate; null = step rudder")
     duration_s: float | None = limited("manoeuvre.duration_s", "null = long enough")
-    rudder_angles_deg: list[float] | None = Field(
-        default=None, max_length=MAX_SPIRAL_ANGLES, description="spiral: the rudder angles")
+    rudder_angles_deg: list[
+        Annotated[float, Field(ge=SPIRAL_ANGLE.min, le=SPIRAL_ANGLE.max)]
+    ] | None = Field(default=None, min_length=1, max_length=_limits.MAX_SPIRAL_ANGLES,
+                     description=f"spiral: the rudder angles [deg]; {SPIRAL_ANGLE.help}")
 
 
 class Solver(Strict):
     method: Literal["exact", "fixed_step"] = "exact"
+    scheme: Literal["euler", "rk4"] | None = Field(
+        default=None, description="fixed_step integrator (default euler, as in the paper)")
     dt_s: float | None = limited("solver.dt_s", "time step of the fixed-step integrator")
 
 
@@ -109,7 +111,7 @@ class Output(Strict):
 class SimulationRequest(Strict):
     ship: Ship
     manoeuvre: Manoeuvre
-    model: Literal["linear", "mmg"] = "linear"
+    model: Literal["linear"] = "linear"
     solver: Solver | None = None
     output: Output | None = None
 

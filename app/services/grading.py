@@ -46,11 +46,11 @@ def _replay(db: Session, scope: str, key: str, request_hash: str) -> GradeAttemp
 
 def _store(db: Session, *, scope: str, key: str | None, request_hash: str,
            fields: dict[str, Any]) -> tuple[GradeAttempt, bool]:
-    attempt = repo.add_grade_attempt(db, **fields)
-    if key is not None:
-        repo.add_idempotency_key(db, scope=scope, key=key, endpoint=ENDPOINT_GRADE,
-                                 request_hash=request_hash, attempt_id=attempt.id)
     try:
+        attempt = repo.add_grade_attempt(db, **fields)
+        if key is not None:
+            repo.add_idempotency_key(db, scope=scope, key=key, endpoint=ENDPOINT_GRADE,
+                                     request_hash=request_hash, attempt_id=attempt.id)
         db.commit()
     except IntegrityError:
         db.rollback()

@@ -18,6 +18,7 @@ import binascii
 import hashlib
 import json
 from dataclasses import dataclass
+from datetime import UTC, datetime
 from typing import Any
 
 from sqlalchemy.exc import IntegrityError
@@ -90,10 +91,17 @@ def _runner(settings: Settings):  # type: ignore[no-untyped-def]
     return get_runner(settings.sim_workers, settings.sim_queue_limit, settings.sim_timeout_s)
 
 
+def iso_utc(moment: datetime) -> str:
+    """ISO 8601 in UTC; SQLite hands timestamps back naive, they were written as UTC."""
+    if moment.tzinfo is None:
+        moment = moment.replace(tzinfo=UTC)
+    return moment.astimezone(UTC).isoformat().replace("+00:00", "Z")
+
+
 def _run_body(run: Run, response: dict[str, Any] | None) -> dict[str, Any]:
     body: dict[str, Any] = {
         "id": run.id,
-        "created_at": run.created_at.isoformat(),
+        "created_at": iso_utc(run.created_at),
         "request": run.request,
         "metrics": run.metrics,
         "criteria": run.criteria,
@@ -113,18 +121,19 @@ def _run_body(run: Run, response: dict[str, Any] | None) -> dict[str, Any]:
 def _store(db: Session, *, owner_id: int, course_id: int | None, request: dict[str, Any],
            response: dict[str, Any], idempotency_key: str | None, request_hash: str
            ) -> tuple[Run, bool]:
-    run = repo.add_run(db, owner_id=owner_id, course_id=course_id, request=request,
-                       metrics=response.get("metrics") or {},
-                       criteria=response.get("criteria") or [],
-                       warnings=response.get("warnings") or [],
-                       simcore_version=str(response.get("version", "")))
-    if idempotency_key is not None:
-        repo.add_idempotency_key(db, scope=f"owner:{owner_id}", key=idempotency_key,
-                                 endpoint=ENDPOINT_SIMULATIONS, request_hash=request_hash,
-                                 run_id=run.id)
     try:
+        run = repo.add_run(db, owner_id=owner_id, course_id=course_id, request=request,
+                           metrics=response.get("metrics") or {},
+                           criteria=response.get("criteria") or [],
+                           warnings=response.get("warnings") or [],
+                           simcore_version=str(response.get("version", "")))
+        if idempotency_key is not None:
+            repo.add_idempotency_key(db, scope=f"owner:{owner_id}", key=idempotency_key,
+                                     endpoint=ENDPOINT_SIMULATIONS, request_hash=request_hash,
+                                     run_id=run.id)
         db.commit()
     except IntegrityError:
+        # Only the key's unique constraint can clash: a concurrent request with the same key won.
         db.rollback()
         if idempotency_key is None:
             raise
@@ -193,7 +202,7 @@ def run_summary(run: Run) -> dict[str, Any]:
     request = run.request or {}
     return {
         "id": run.id,
-        "created_at": run.created_at.isoformat(),
+        "created_at": iso_utc(run.created_at),
         "kind": (request.get("manoeuvre") or {}).get("kind"),
         "preset": (request.get("ship") or {}).get("preset"),
         "metrics": run.metrics,
