@@ -1,0 +1,72 @@
+"""``POST /api/v1/grade`` over HTTP, expected scores computed here with simcore directly."""
+
+from __future__ import annotations
+
+import httpx
+import pytest
+import simcore
+
+from tests.support.api import PROBLEM, bearer, count_rows, make_token
+from tests.support.server import LiveServer
+
+PAPER_TURN = {"ship": {"preset": "paper-table1"},
+              "manoeuvre": {"kind": "turning_circle", "speed_kn": 25, "rudder_deg": -35},
+              "model": "linear"}
+
+
+@pytest.fixture(scope="module")
+def token(module_server: LiveServer) -> str:
+    return make_token(module_server, "GRADE-A", "prairielearn", ("grade",))
+
+
+def test_grading_a_known_assignment(module_server: LiveServer, token: str) -> None:
+    metrics = simcore.simulate(PAPER_TURN)["metrics"]
+    answers = {"advance_m": metrics["advance_m"], "transfer_m": metrics["transfer_m"] * 0.9,
+               "tactical_diameter_m": metrics["tactical_diameter_m"] * 1.015}
+    response = httpx.post(f"{module_server.url}/api/v1/grade", headers=bearer(token), json={
+        "assignment": "paper-turning-circle", "student_id": "s-1",
+        "submission": {"answers": answers}}, timeout=30)
+    assert response.status_code == 200
+    body = response.json()
+    assert body["score"] == pytest.approx(2 / 3, abs=1e-6)
+    assert [(t["name"], t["points"], t["max_points"]) for t in body["tests"]] == [
+        ("advance", 1, 1), ("transfer", 0, 1), ("tactical diameter", 1, 1)]
+    assert all(t["message"] for t in body["tests"])
+    assert body["metrics"]["advance_m"] == pytest.approx(metrics["advance_m"])
+    assert body["gradable"] is True and body["attempt_id"] >= 1
+    assert count_rows(module_server, "grade_attempts", "student_id = 's-1'") == 1
+
+
+def test_grade_idempotency(module_server: LiveServer, token: str) -> None:
+    payload = {"assignment": "rudder-area-design-td4l",
+               "submission": {"design": {"ship.rudder_area_m2": 12.0}}}
+    key = {"Idempotency-Key": "grade-once", **bearer(token)}
+    first = httpx.post(f"{module_server.url}/api/v1/grade", headers=key, json=payload, timeout=30)
+    rows = count_rows(module_server, "grade_attempts")
+    again = httpx.post(f"{module_server.url}/api/v1/grade", headers=key, json=payload, timeout=30)
+    assert first.status_code == again.status_code == 200
+    assert again.json()["attempt_id"] == first.json()["attempt_id"]
+    assert count_rows(module_server, "grade_attempts") == rows
+    changed = {**payload, "submission": {"design": {"ship.rudder_area_m2": 13.0}}}
+    refused = httpx.post(f"{module_server.url}/api/v1/grade", headers=key, json=changed)
+    assert refused.status_code == 422 and refused.headers["content-type"] == PROBLEM
+
+
+def test_inline_assignment_and_unknown_id(module_server: LiveServer, token: str) -> None:
+    inline = {"title": "inline", "request": PAPER_TURN,
+              "questions": [{"metric": "time_to_180_deg_s", "abs_tol": 1.0, "points": 4}]}
+    t180 = simcore.simulate(PAPER_TURN)["metrics"]["time_to_180_deg_s"]
+    response = httpx.post(f"{module_server.url}/api/v1/grade", headers=bearer(token), json={
+        "assignment": inline, "submission": {"answers": {"time_to_180_deg_s": t180 + 0.5}}},
+        timeout=30)
+    assert response.status_code == 200 and response.json()["score"] == 1.0
+    missing = httpx.post(f"{module_server.url}/api/v1/grade", headers=bearer(token), json={
+        "assignment": "no-such-assignment", "submission": {}})
+    assert missing.status_code == 404 and missing.headers["content-type"] == PROBLEM
+
+
+def test_catalogue_is_public(module_server: LiveServer) -> None:
+    ids = {a["id"] for a in httpx.get(f"{module_server.url}/api/v1/assignments").json()}
+    assert {"paper-turning-circle", "zigzag-10-10-imo", "rudder-area-design-td4l"} <= ids
+    one = httpx.get(f"{module_server.url}/api/v1/assignments/paper-turning-circle").json()
+    assert one["request"]["manoeuvre"]["kind"] == "turning_circle"
