@@ -27,7 +27,8 @@ AssignmentId = Annotated[str, Field(min_length=1, max_length=128,
 
 
 class GradeRequest(BaseModel):
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, json_schema_extra={
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, strict=True,
+                              json_schema_extra={
         "examples": [{"assignment": "paper-turning-circle",
                       "submission": {"answers": {"advance_m": 400.0}},
                       "student_id": "s123"}]})
@@ -62,7 +63,7 @@ class GradeOut(BaseModel):
 
 
 @router.post("/grade", summary="Grade a submission by re-simulating", response_model=None,
-             responses={200: {"model": GradeOut}, **problems(401, 403, 404, 413, 422, 503)})
+             responses={200: {"model": GradeOut}, **problems(400, 401, 403, 404, 413, 422, 503)})
 async def grade(body: GradeRequest, db: DbSession, token: RequiredToken, settings: SettingsDep,
                 idempotency_key: IdempotencyKeyHeader = None) -> JSONResponse:
     require_scope(token, repo.SCOPE_GRADE)

@@ -29,6 +29,7 @@ class ProblemDocument(BaseModel):
 
 
 _TEXT = {
+    400: "the body is not parseable JSON",
     401: "missing, unknown or revoked bearer token",
     403: "the token lacks the scope or belongs to another course",
     404: "not found (or not yours)",

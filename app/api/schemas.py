@@ -45,7 +45,8 @@ def limited(key: str, description: str = "") -> Any:
 
 class Strict(BaseModel):
     # allow_inf_nan=False: Python's json accepts NaN/Infinity literals; the model must not.
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    # strict: no silent coercion (true → 1.0, "12" → 12.0); JSON ints still count as floats.
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, strict=True)
 
 
 class Derivatives(Strict):
@@ -116,7 +117,7 @@ class SimulationRequest(Strict):
     output: Output | None = None
 
     model_config = ConfigDict(
-        extra="forbid", allow_inf_nan=False,
+        extra="forbid", allow_inf_nan=False, strict=True,
         json_schema_extra={"examples": [{
             "ship": {"preset": "paper-table1"},
             "manoeuvre": {"kind": "turning_circle", "speed_kn": 25, "rudder_deg": -35},

@@ -40,7 +40,7 @@ async def get_preset(name: PresetName) -> dict[str, Any]:
 
 
 @router.post("/estimate", summary="Derivative and Nomoto estimates without simulating",
-             responses=problems(413, 422))
+             responses=problems(400, 413, 422))
 async def estimate(body: EstimateRequest) -> dict[str, Any]:
     import simcore
 

@@ -60,7 +60,7 @@ def translate(exc: Exception) -> Problem | None:
              response_model=None,
              responses={201: {"model": SimulationResult,
                               "headers": {"Location": {"schema": {"type": "string"}}}},
-                        **problems(401, 403, 413, 422, 503)})
+                        **problems(400, 401, 403, 413, 422, 503)})
 async def create_simulation(body: SimulationRequest, db: DbSession, client: Client,
                             settings: SettingsDep,
                             idempotency_key: IdempotencyKeyHeader = None) -> JSONResponse:

@@ -22,7 +22,7 @@ ParameterPath = Annotated[str, Field(pattern=r"^(ship|manoeuvre)\.[a-z0-9_]+$", 
 
 
 class Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, strict=True)
 
 
 class MetricQuestion(Strict):

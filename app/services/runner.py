@@ -9,6 +9,7 @@ timeout (→ 503) so a pathological input cannot hold a request open forever.
 from __future__ import annotations
 
 import asyncio
+import json
 import logging
 import threading
 from concurrent.futures import ThreadPoolExecutor
@@ -61,7 +62,8 @@ def _simulate(request: dict[str, Any]) -> dict[str, Any]:
     except simcore.InvalidRequest:
         raise
     except Exception as exc:  # noqa: BLE001 - numerical failure for a client's input, not a 500
-        log.exception("simcore failed on a validated request")
+        log.exception("simcore failed on a validated request: %.2000s",
+                      json.dumps(request, sort_keys=True, default=str))
         raise SimulationFailed(f"{type(exc).__name__}: {exc}") from exc
 
 
