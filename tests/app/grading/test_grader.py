@@ -15,7 +15,7 @@ def reference(request: dict) -> dict:
 
 
 def test_catalogue_has_the_required_assignments() -> None:
-    assert REQUIRED <= {a.id for a in list_assignments()}
+    assert {a.id for a in list_assignments()} >= REQUIRED
 
 
 def test_turning_circle_score_and_tests() -> None:

@@ -1,0 +1,127 @@
+"""The same server on PostgreSQL (the machine's server: 127.0.0.1:5432, user postgres, trust).
+
+Each test session creates its own uniquely named database and drops it afterwards. Skipped, with
+the reason, only when no PostgreSQL server answers.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import os
+import secrets
+from collections.abc import Iterator
+from pathlib import Path
+
+import httpx
+import pytest
+
+from tests.support.api import bearer, count_rows, make_token
+from tests.support.server import LiveServer
+
+PG_ADMIN = os.environ.get("SHIPLAB_TEST_PG_ADMIN", "postgresql://postgres@127.0.0.1:5432/postgres")
+TURN = {"ship": {"preset": "paper-table1"},
+        "manoeuvre": {"kind": "turning_circle", "speed_kn": 25, "rudder_deg": -35}}
+
+
+def _admin():  # type: ignore[no-untyped-def]
+    import psycopg
+
+    return psycopg.connect(PG_ADMIN, autocommit=True, connect_timeout=3)
+
+
+@pytest.fixture(scope="module")
+def pg_url() -> Iterator[str]:
+    import psycopg
+
+    try:
+        admin = _admin()
+    except psycopg.OperationalError as exc:
+        pytest.skip(f"PostgreSQL at {PG_ADMIN} is unreachable: {exc}")
+    name = f"shiplab_test_{os.getpid()}_{secrets.token_hex(4)}"
+    with admin:
+        admin.execute(f'CREATE DATABASE "{name}"')
+    base = PG_ADMIN.rsplit("/", 1)[0]
+    try:
+        yield f"{base}/{name}"
+    finally:
+        with _admin() as admin:
+            admin.execute("SELECT pg_terminate_backend(pid) FROM pg_stat_activity "
+                          "WHERE datname = %s AND pid <> pg_backend_pid()", (name,))
+            admin.execute(f'DROP DATABASE IF EXISTS "{name}"')
+
+
+@pytest.fixture(scope="module")
+def pg_servers(pg_url: str, tmp_path_factory: pytest.TempPathFactory
+               ) -> Iterator[tuple[LiveServer, LiveServer]]:
+    """Two servers started at the same moment on one fresh database (migration race)."""
+    root = tmp_path_factory.mktemp("pg")
+    secret = secrets.token_urlsafe(48)  # both servers must accept each other's cookies
+    env = {"SHIPLAB_DATABASE_URL": pg_url, "SHIPLAB_SECRET_KEY": secret}
+    servers = [LiveServer(data_dir=Path(root) / f"s{i}", env=dict(env)) for i in range(2)]
+    import threading
+
+    errors: list[BaseException] = []
+
+    def start(server: LiveServer) -> None:
+        try:
+            server.start()
+        except BaseException as exc:  # noqa: BLE001 - reported below
+            errors.append(exc)
+
+    threads = [threading.Thread(target=start, args=(s,)) for s in servers]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    try:
+        assert not errors, errors
+        yield servers[0], servers[1]
+    finally:
+        for server in servers:
+            server.stop()
+
+
+def test_two_servers_share_one_postgres_database(pg_servers: tuple[LiveServer, LiveServer]
+                                                 ) -> None:
+    first, second = pg_servers
+    with httpx.Client(base_url=first.url, timeout=30) as c:
+        created = c.post("/api/v1/simulations", json=TURN, headers={"Idempotency-Key": "pg-1"})
+        assert created.status_code == 201
+        run_id = created.json()["id"]
+        # Same session cookie, other process: the run is there (one database, one secret).
+        cookies = c.cookies
+    with httpx.Client(base_url=second.url, cookies=cookies, timeout=30) as c2:
+        read = c2.get(f"/api/v1/simulations/{run_id}")
+        assert read.status_code == 200 and read.json()["metrics"] == created.json()["metrics"]
+        replay = c2.post("/api/v1/simulations", json=TURN, headers={"Idempotency-Key": "pg-1"})
+        assert replay.status_code == 201 and replay.json()["id"] == run_id
+    assert count_rows(first, "runs") == 1
+    assert httpx.get(f"{second.url}/readyz").json()["database"] == "ok"
+
+
+def test_concurrent_posts_on_postgres(pg_servers: tuple[LiveServer, LiveServer]) -> None:
+    first, second = pg_servers
+    rows = count_rows(first, "runs")
+
+    async def burst() -> list[httpx.Response]:
+        async with httpx.AsyncClient(timeout=60) as ac:
+            return await asyncio.gather(*[
+                ac.post(f"{(first, second)[i % 2].url}/api/v1/simulations", json=TURN)
+                for i in range(40)])
+
+    responses = asyncio.run(burst())
+    assert [r.status_code for r in responses] == [201] * 40
+    assert count_rows(first, "runs") == rows + 40
+
+
+def test_tokens_and_grading_on_postgres(pg_servers: tuple[LiveServer, LiveServer]) -> None:
+    first, second = pg_servers
+    token = make_token(first, "PG-COURSE", "pg")
+    response = httpx.post(f"{second.url}/api/v1/grade", headers=bearer(token), timeout=30, json={
+        "assignment": "rudder-area-design-td4l",
+        "submission": {"design": {"ship.rudder_area_m2": 2.0}}})
+    assert response.status_code == 200
+    # 2 m² gives a huge circle: TD/L ≤ 4 fails (0 of 2), "not oversized" passes (1 of 1).
+    assert response.json()["points"] == 1 and response.json()["max_points"] == 3
+    other = httpx.get(f"{second.url}/api/v1/courses/OTHER/runs", headers=bearer(token))
+    assert other.status_code == 403
