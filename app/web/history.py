@@ -7,6 +7,7 @@ from typing import Any
 from fastapi import APIRouter, Query, Request
 from fastapi.encoders import jsonable_encoder
 from fastapi.responses import HTMLResponse
+from starlette.concurrency import run_in_threadpool
 
 from app.deps import CurrentOwner, DbSession
 from app.services import simulations
@@ -14,7 +15,7 @@ from app.web.charts import chart_labels, column_labels, sample_rows
 from app.web.config import get_web_settings
 from app.web.i18n import gettext as _
 from app.web.present import describe_request, metric_rows
-from app.web.results import json_for_script, not_found
+from app.web.results import json_for_script, load_run, not_found
 from app.web.templating import render
 
 router = APIRouter(include_in_schema=False)
@@ -45,11 +46,14 @@ def headline(run: dict[str, Any]) -> str:
 @router.get("/runs", response_class=HTMLResponse)
 async def history(request: Request, db: DbSession, owner: CurrentOwner) -> HTMLResponse:
     limit = get_web_settings().history_limit
-    runs = _items(await simulations.list_simulations(db, owner.id, limit, None))
-    rows = [
-        {"run": run, "setup": describe_request(run.get("request") or {}), "headline": headline(run)}
-        for run in runs
-    ]
+    runs = _items(await run_in_threadpool(simulations.list_simulations, db, owner.id, limit, None))
+    rows = []
+    for run in runs:
+        if "request" not in run:
+            # The listing is a summary; the stored request (no series) tells the runs apart.
+            full = await simulations.get_simulation(db, run["id"], owner.id, include_series=False)
+            run = {**run, "request": (full or {}).get("request") or {}}
+        rows.append({"run": run, "setup": describe_request(run["request"]), "headline": headline(run)})
     return render(request, "runs.html", {"nav": "runs", "rows": rows, "max_overlay": MAX_OVERLAY})
 
 
@@ -65,7 +69,7 @@ async def overlay(
         }, status_code=400)
     found = []
     for run_id in ids:
-        item = await simulations.get_simulation(db, run_id, owner.id, include_series=True)
+        item = await load_run(db, run_id, owner.id, include_series=True)
         if item is None:
             return not_found(request)
         found.append(item)

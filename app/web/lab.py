@@ -15,9 +15,11 @@ from simcore import presets as simcore_presets
 
 from app.deps import CurrentOwner, DbSession
 from app.services import simulations
+from app.services.runner import Overloaded, SimulationFailed
 from app.web import forms
 from app.web.fields import all_fields, form_groups
 from app.web.i18n import gettext as _
+from app.web.results import load_run
 from app.web.templating import page_url, render
 
 router = APIRouter(include_in_schema=False)
@@ -74,7 +76,7 @@ async def lab_home(
     preset: str | None = None, rerun: str | None = None,
 ) -> HTMLResponse:
     if rerun:
-        run = await simulations.get_simulation(db, rerun, owner.id, include_series=False)
+        run = await load_run(db, rerun, owner.id, include_series=False)
         if run is None:
             return render(request, "error.html", {"title": _("Run not found"), "message": _(
                 "There is no run with that number among your runs.")}, status_code=404)
@@ -108,7 +110,15 @@ async def create_run(
         return render_lab(request, state, status_code=422)
     try:
         run = await simulations.create_simulation(db, owner_id=owner.id, request=sim_request)
-    except simcore.InvalidRequest as exc:
+    except (simcore.InvalidRequest, simulations.RequestTooLarge) as exc:
         forms.apply_errors(state, exc.errors)
+        return render_lab(request, state, status_code=422)
+    except Overloaded:
+        state.add_error(None, _("The lab is busy right now. Your input is kept: press Run again in "
+                                "a few seconds."))
+        return render_lab(request, state, status_code=503)
+    except SimulationFailed:
+        state.add_error(None, _("The simulation failed numerically for these inputs. Try a smaller "
+                                "rudder angle or speed, or check the derivatives."))
         return render_lab(request, state, status_code=422)
     return RedirectResponse(page_url(request, f"/runs/{run['id']}"), status_code=303)

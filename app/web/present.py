@@ -44,6 +44,9 @@ _SUFFIX_UNITS = (
 
 
 def unit_of(key: str) -> str:
+    # "time_to_90_deg_s" is a time, not a rate: times are named time_… or …_time_s.
+    if key.endswith("_s") and (key.startswith("time_") or key.endswith("_time_s")):
+        return "s"
     for suffix, unit in _SUFFIX_UNITS:
         if key.endswith(suffix):
             return unit
@@ -69,7 +72,7 @@ class MetricRow:
 
 
 def humanise(key: str) -> str:
-    stem = key
+    stem = key[:-2] if unit_of(key) == "s" else key
     for suffix, _unit in _SUFFIX_UNITS:
         if stem.endswith(suffix):
             stem = stem[: -len(suffix)]

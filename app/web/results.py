@@ -16,6 +16,7 @@ from starlette.concurrency import run_in_threadpool
 
 from app.deps import CurrentOwner, DbSession
 from app.services import simulations
+from app.services.runner import Overloaded, SimulationFailed
 from app.web import paper
 from app.web.charts import build_chart_data, chart_labels, column_labels, sample_rows, series_keys
 from app.web.config import get_web_settings
@@ -31,6 +32,42 @@ def json_for_script(data: Any) -> Markup:
     text = json.dumps(data, separators=(",", ":"), allow_nan=False)
     text = text.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
     return Markup(text)  # noqa: S704 - escaped above for the script-data context
+
+
+def parse_run_id(raw: str) -> int | None:
+    """Run ids are positive integers; anything else is simply "not found" (no 422 on a page)."""
+    return int(raw) if raw.isdigit() and len(raw) < 19 else None
+
+
+class PageError(Exception):
+    """A page that cannot be shown now; rendered as an HTML error page (see app.web.install)."""
+
+    def __init__(self, status_code: int, title: str, message: str) -> None:
+        super().__init__(message)
+        self.status_code, self.title, self.message = status_code, title, message
+
+
+async def load_run(
+    db: Any, raw_id: str | int, owner_id: int, *, include_series: bool
+) -> dict[str, Any] | None:
+    """The owner's run or None (absent, someone else's, or not a run id at all)."""
+    run_id = raw_id if isinstance(raw_id, int) else parse_run_id(raw_id)
+    if run_id is None:
+        return None
+    try:
+        return await simulations.get_simulation(db, run_id, owner_id, include_series=include_series)
+    except Overloaded:
+        raise PageError(503, _("The lab is busy"), _(
+            "The server is running many simulations; reload this page in a few seconds.")) from None
+    except SimulationFailed:
+        raise PageError(500, _("This run cannot be redrawn"), _(
+            "The simulation of this run failed when its series were regenerated.")) from None
+
+
+async def page_error_handler(request: Request, exc: Exception) -> HTMLResponse:
+    assert isinstance(exc, PageError)
+    return render(request, "error.html", {"title": exc.title, "message": exc.message},
+                  status_code=exc.status_code)
 
 
 def not_found(request: Request) -> HTMLResponse:
@@ -50,7 +87,7 @@ async def _fixed_step(run_request: dict[str, Any]) -> dict[str, Any] | None:
 
 @router.get("/runs/{run_id}", response_class=HTMLResponse)
 async def run_page(request: Request, run_id: str, db: DbSession, owner: CurrentOwner) -> HTMLResponse:
-    run = await simulations.get_simulation(db, run_id, owner.id, include_series=True)
+    run = await load_run(db, run_id, owner.id, include_series=True)
     if run is None:
         return not_found(request)
     run_request = run.get("request") or {}
@@ -88,7 +125,7 @@ def _download_name(run_id: str, ext: str) -> str:
 
 @router.get("/runs/{run_id}/series.csv", response_model=None)
 async def run_csv(run_id: str, db: DbSession, owner: CurrentOwner) -> Response:
-    run = await simulations.get_simulation(db, run_id, owner.id, include_series=True)
+    run = await load_run(db, run_id, owner.id, include_series=True)
     if run is None:
         return Response(_("Run not found") + "\n", status_code=404, media_type="text/plain")
     series = run.get("series") or {}
@@ -107,7 +144,7 @@ async def run_csv(run_id: str, db: DbSession, owner: CurrentOwner) -> Response:
 
 @router.get("/runs/{run_id}/series.json", response_model=None)
 async def run_json(run_id: str, db: DbSession, owner: CurrentOwner) -> Response:
-    run = await simulations.get_simulation(db, run_id, owner.id, include_series=True)
+    run = await load_run(db, run_id, owner.id, include_series=True)
     if run is None:
         return JSONResponse({"detail": "run not found"}, status_code=404)
     return JSONResponse(jsonable_encoder(run), headers={

@@ -33,6 +33,15 @@ def format_number(value: Any, digits: int = 4) -> str:
     return f"{value:,.{decimals}f}".replace(",", "\u202f")
 
 
+def format_plain(value: Any) -> str:
+    """Short form for inputs, limits and defaults: 82.8, 1762.4, 0.024 (no padding zeros)."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return "–" if value is None else str(value)
+    if isinstance(value, float) and not math.isfinite(value):
+        return "–"
+    return f"{value:.6g}"
+
+
 def page_url(request: Request, path: str) -> str:
     """A link inside the lab, carrying whatever session marker a middleware asked for.
 
@@ -61,6 +70,7 @@ def build_environment() -> Environment:
     )
     env.install_gettext_callables(i18n.gettext, i18n.ngettext, newstyle=True)  # type: ignore[attr-defined]
     env.filters["num"] = format_number
+    env.filters["plain"] = format_plain
     env.globals["static_url"] = static_url
     env.globals["plotly_available"] = plotly_available
     env.globals["page_url"] = page_url

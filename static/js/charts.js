@@ -11,11 +11,11 @@
   function baseLayout(extra) {
     var layout = {
       font: FONT,
-      margin: { l: 60, r: 20, t: 10, b: 50 },
+      margin: { l: 60, r: 20, t: 40, b: 50 },
       paper_bgcolor: "#ffffff",
       plot_bgcolor: "#ffffff",
       showlegend: true,
-      legend: { orientation: "h", x: 0, y: -0.22 },
+      legend: { orientation: "h", x: 0, xanchor: "left", y: 1.02, yanchor: "bottom" },
       hovermode: "closest"
     };
     for (var key in extra) { if (Object.prototype.hasOwnProperty.call(extra, key)) { layout[key] = extra[key]; } }

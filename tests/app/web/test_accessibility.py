@@ -1,0 +1,64 @@
+"""axe-core (from the npm registry, injected by Playwright) on the home and results pages."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import pytest
+
+from tests.app.web.conftest import AXE_PATH, screenshot
+
+pytestmark = pytest.mark.timeout(120)
+
+BLOCKING = {"serious", "critical"}
+
+
+def axe_violations(page: Any) -> list[dict[str, Any]]:
+    if not AXE_PATH.exists():
+        pytest.fail("axe-core is missing: run `make install` (npm ci)")
+    # Evaluated through the DevTools protocol, so the page's CSP (no inline script) is untouched.
+    page.evaluate(AXE_PATH.read_text())
+    result = page.evaluate(
+        "() => axe.run(document, {resultTypes: ['violations']})"
+        ".then(r => r.violations.map(v => ({id: v.id, impact: v.impact, help: v.help,"
+        " nodes: v.nodes.map(n => n.target.join(' ')).slice(0, 5)})))"
+    )
+    return list(result)
+
+
+def blocking(violations: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    return [v for v in violations if v["impact"] in BLOCKING]
+
+
+def test_home_page_has_no_serious_violations(page: Any) -> None:
+    page.goto("/?preset=paper-table1")
+    page.click("#advanced summary")  # check the derivative inputs too
+    assert blocking(axe_violations(page)) == []
+
+
+def test_home_page_with_errors_has_no_serious_violations(page: Any) -> None:
+    page.goto("/?preset=paper-table1")
+    page.fill("#f-ship-length_m", "-3")
+    page.click("#run-button")
+    page.wait_for_selector("#form-errors")
+    assert blocking(axe_violations(page)) == []
+
+
+def test_results_page_has_no_serious_violations(page: Any) -> None:
+    page.goto("/?preset=paper-table1")
+    page.click("#run-button")
+    page.wait_for_selector("[data-chart='trajectory'][data-drawn='true'] svg.main-svg")
+    page.check("#fixed-step-toggle")
+    for details in page.locator("details.data-table summary").all()[:2]:
+        details.click()
+    violations = axe_violations(page)
+    screenshot(page, "results-axe")
+    assert blocking(violations) == []
+
+
+def test_history_page_has_no_serious_violations(page: Any) -> None:
+    page.goto("/?preset=paper-table1")
+    page.click("#run-button")
+    page.wait_for_url("**/runs/*")
+    page.goto("/runs")
+    assert blocking(axe_violations(page)) == []

@@ -1,0 +1,185 @@
+"""The pages in a real Chromium against a real server: form, results, history, downloads."""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from typing import Any
+
+import pytest
+
+from tests.app.web.conftest import screenshot
+
+pytestmark = pytest.mark.timeout(120)
+
+CHART_DRAWN = "[data-chart='trajectory'][data-drawn='true'] svg.main-svg"
+
+
+def submit_paper_run(page: Any) -> str:
+    """From /?preset=paper-table1, run it; returns the run id from the results URL."""
+    page.goto("/?preset=paper-table1")
+    page.click("#run-button")
+    page.wait_for_url("**/runs/*")
+    page.wait_for_selector(CHART_DRAWN, timeout=20_000)
+    return page.url.rstrip("/").rsplit("/", 1)[-1]
+
+
+def api_run(page: Any, run_id: str) -> dict[str, Any]:
+    # The same browser context, so the same guest session owns the run.
+    response = page.request.get(f"/api/v1/simulations/{run_id}")
+    assert response.status == 200, response.text()
+    return response.json()
+
+
+def test_paper_preset_prefills_table1(page: Any) -> None:
+    page.goto("/?preset=paper-table1")
+    assert float(page.input_value("#f-ship-length_m")) == 82.8
+    assert float(page.input_value("#f-ship-beam_m")) == 12.85
+    assert float(page.input_value("#f-ship-draught_m")) == 3.4
+    assert float(page.input_value("#f-ship-block_coefficient")) == 0.485
+    assert float(page.input_value("#f-manoeuvre-speed_kn")) == 25
+    assert float(page.input_value("#f-manoeuvre-rudder_deg")) == -35
+    assert page.input_value("#f-manoeuvre-kind") == "turning_circle"
+    # Every numeric field says its unit and allowed range.
+    hint = page.inner_text("#f-ship-length_m-help")
+    assert "Allowed" in hint
+    assert page.locator("label[for='f-ship-length_m'] .unit").inner_text() == "(m)"
+    # The advanced part shows the estimated derivatives.
+    page.click("#advanced summary")
+    estimate = page.locator("[data-estimate='ship.derivatives.Yv']").inner_text()
+    assert float(estimate.replace("\u202f", "")) < 0
+    screenshot(page, "home-paper-preset")
+
+
+def test_results_page_metrics_equal_the_api(page: Any) -> None:
+    run_id = submit_paper_run(page)
+    api = api_run(page, run_id)
+    cells = page.locator("#metrics-table td[data-metric]")
+    shown = {
+        cells.nth(i).get_attribute("data-metric"): cells.nth(i).get_attribute("data-value")
+        for i in range(cells.count())
+    }
+    assert set(shown) == set(api["metrics"])
+    for key, value in api["metrics"].items():
+        if value is None:
+            assert shown[key] == "None"
+        else:
+            assert float(shown[key]) == pytest.approx(value, rel=0, abs=0), key
+    # Times are given in s and in min.
+    time_cell = page.locator("td[data-metric='time_to_90_deg_s']").inner_text()
+    assert " s" in time_cell and "min" in time_cell
+    # Criteria with pass/fail and the limit.
+    assert page.locator("#criteria-table tbody tr").count() == len(api["criteria"])
+    # The paper's printed Table 2 beside ShipLab's, the fixed-step column behind a toggle.
+    assert page.locator("#paper-table").is_visible()
+    assert "128.609" in page.inner_text("#paper-table")
+    fixed_cell = page.locator("td[data-paper-fixed='tactical_diameter_m']")
+    assert not fixed_cell.is_visible()
+    page.check("#fixed-step-toggle")
+    assert fixed_cell.is_visible()
+    # The charts: trajectory plus the time histories, each drawn as SVG.
+    for name in ("trajectory", "heading", "yaw_rate", "sway", "rudder"):
+        page.wait_for_selector(f"[data-chart='{name}'][data-drawn='true'] svg.main-svg")
+    screenshot(page, "results-paper")
+
+
+def test_bad_value_shows_field_message_and_keeps_input(page: Any) -> None:
+    page.goto("/?preset=paper-table1")
+    page.fill("#f-ship-length_m", "5000")
+    page.fill("#f-manoeuvre-speed_kn", "17,5")  # decimal comma: accepted, kept as typed
+    page.fill("#f-ship-beam_m", "wide")
+    page.click("#run-button")
+    page.wait_for_selector("#form-errors")
+    length_field = page.locator(".field:has(#f-ship-length_m)")
+    assert "has-error" in (length_field.get_attribute("class") or "")
+    assert page.locator("#f-ship-length_m-error").inner_text().strip()
+    assert page.input_value("#f-ship-length_m") == "5000"
+    assert page.input_value("#f-manoeuvre-speed_kn") == "17,5"
+    assert page.input_value("#f-ship-beam_m") == "wide"
+    assert "number" in page.locator("#f-ship-beam_m-error").inner_text()
+    assert page.get_attribute("#f-ship-length_m", "aria-invalid") == "true"
+    screenshot(page, "home-field-errors")
+    # Fix only the beam: the range message from simcore now sits at the length field.
+    page.fill("#f-ship-beam_m", "12.85")
+    page.click("#run-button")
+    page.wait_for_selector("#f-ship-length_m-error")
+    assert page.input_value("#f-ship-length_m") == "5000"
+    assert page.locator("#f-ship-beam_m-error").count() == 0
+
+
+def test_overlay_of_two_runs_draws_two_traces(page: Any) -> None:
+    first = submit_paper_run(page)
+    page.goto("/?preset=paper-table1")
+    page.fill("#f-manoeuvre-rudder_deg", "-20")
+    page.click("#run-button")
+    page.wait_for_selector(CHART_DRAWN)
+    second = page.url.rsplit("/", 1)[-1]
+    page.goto("/runs")
+    rows = page.locator("#run-list tbody tr")
+    assert rows.nth(0).get_attribute("data-run-id") == second  # newest first
+    page.check(f"#pick-{first}")
+    page.check(f"#pick-{second}")
+    page.click("#overlay-button")
+    page.wait_for_selector("[data-chart='overlay'][data-drawn='true'] svg.main-svg")
+    traces = page.locator("[data-chart='overlay'] .scatterlayer .trace")
+    assert traces.count() == 2
+    screenshot(page, "overlay-two-runs")
+
+
+def test_csv_download_matches_the_run(page: Any) -> None:
+    run_id = submit_paper_run(page)
+    with page.expect_download() as info:
+        page.click("text=Download series (CSV)")
+    text = info.value.path().read_text()
+    rows = list(csv.reader(io.StringIO(text)))
+    header, body = rows[0], rows[1:]
+    series = api_run(page, run_id)["series"]
+    assert set(header) == set(series)
+    assert len(body) == len(series["t_s"])
+    for column, name in enumerate(header):
+        values = [float(r[column]) for r in body]
+        assert all(math.isclose(a, b, rel_tol=0, abs_tol=0) for a, b in zip(values, series[name], strict=True)), name
+
+
+def test_another_student_never_sees_my_run(page: Any, browser: Any, web_server: Any) -> None:
+    run_id = submit_paper_run(page)
+    other = browser.new_context(base_url=web_server.url)
+    try:
+        stranger = other.new_page()
+        response = stranger.goto(f"/runs/{run_id}")
+        assert response.status == 404
+        assert "Run not found" in stranger.inner_text("h1")
+        assert stranger.request.get(f"/runs/{run_id}/series.csv").status == 404
+        assert stranger.request.get(f"/runs/{run_id}/series.json").status == 404
+        assert stranger.goto(f"/runs/overlay?run={run_id}").status == 404
+        stranger.goto("/runs")
+        assert stranger.locator(f"tr[data-run-id='{run_id}']").count() == 0
+    finally:
+        other.close()
+
+
+def test_form_works_without_javascript(browser: Any, web_server: Any) -> None:
+    context = browser.new_context(base_url=web_server.url, java_script_enabled=False)
+    try:
+        page = context.new_page()
+        page.goto("/?preset=paper-table1")
+        page.click("#run-button")
+        page.wait_for_url("**/runs/*")
+        assert page.locator("#metrics-table td[data-metric='tactical_diameter_m']").count() == 1
+        # Without JS the charts' data tables are still there.
+        assert page.locator("#table-trajectory tbody tr").count() > 10
+    finally:
+        context.close()
+
+
+def test_usable_at_360px(page: Any) -> None:
+    page.set_viewport_size({"width": 360, "height": 740})
+    submit_paper_run(page)
+    # Nothing forces the page wider than the phone's screen (tables scroll inside their box).
+    width = page.evaluate("document.documentElement.scrollWidth")
+    assert width <= 360
+    screenshot(page, "results-360px")
+    page.goto("/?preset=paper-table1")
+    assert page.evaluate("document.documentElement.scrollWidth") <= 360
+    screenshot(page, "home-360px")

@@ -1,0 +1,166 @@
+"""Pure helpers of the pages: form parsing, error mapping, chart geometry, CSP, locale choice."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from fastapi import FastAPI
+
+from app.web import forms, i18n
+from app.web.charts import build_chart_data, heading_crossing, sample_rows
+from app.web.present import metric_rows, unit_of
+from app.web.security import add_frame_ancestor_source, content_security_policy, frame_ancestors
+from app.web.templating import format_number
+
+
+def paper_form(**changes: str) -> dict[str, str]:
+    form = {
+        "ship.preset": "paper-table1", "manoeuvre.kind": "turning_circle",
+        "manoeuvre.speed_kn": "25", "manoeuvre.rudder_deg": "-35", "model": "linear",
+        "manoeuvre.rudder_rate_deg_s": "", "manoeuvre.duration_s": "",
+    }
+    form.update(changes)
+    return form
+
+
+def test_parse_form_builds_the_contract_request() -> None:
+    request, state = forms.parse_form(paper_form(**{"ship.length_m": "82,8",
+                                                    "ship.derivatives.Yv": "-0.0092"}))
+    assert not state.has_errors
+    assert request == {
+        "ship": {"preset": "paper-table1", "length_m": 82.8, "derivatives": {"Yv": -0.0092}},
+        "manoeuvre": {"kind": "turning_circle", "speed_kn": 25.0, "rudder_deg": -35.0,
+                      "rudder_rate_deg_s": None, "duration_s": None},
+        "model": "linear",
+    }
+
+
+def test_parse_form_keeps_bad_text_and_says_why() -> None:
+    request, state = forms.parse_form(paper_form(**{"manoeuvre.speed_kn": "fast"}))
+    assert request is None
+    assert state.values["manoeuvre.speed_kn"] == "fast"
+    assert "number" in state.errors["manoeuvre.speed_kn"][0]
+
+
+def test_parse_form_rejects_nan_and_infinity() -> None:
+    for text in ("nan", "inf", "-Infinity"):
+        request, state = forms.parse_form(paper_form(**{"manoeuvre.rudder_deg": text}))
+        assert request is None and "manoeuvre.rudder_deg" in state.errors
+
+
+def test_fields_of_other_manoeuvres_are_not_sent() -> None:
+    request, _ = forms.parse_form(paper_form(**{"manoeuvre.heading_deg": "10",
+                                                "manoeuvre.rudder_angles_deg": "5, x"}))
+    assert request is not None
+    assert "heading_deg" not in request["manoeuvre"]
+    request, state = forms.parse_form(paper_form(**{"manoeuvre.kind": "spiral",
+                                                    "manoeuvre.rudder_angles_deg": "20; 10, -10"}))
+    assert request is not None and request["manoeuvre"]["rudder_angles_deg"] == [20.0, 10.0, -10.0]
+
+
+def test_simcore_error_locations_land_on_their_fields() -> None:
+    state = forms.FormState()
+    forms.apply_errors(state, [
+        {"loc": ["ship", "length_m"], "msg": "too long", "type": "range"},
+        {"loc": ["manoeuvre", "rudder_angles_deg", 2], "msg": "bad angle", "type": "range"},
+        {"loc": ["ship", "derivatives", "Nr"], "msg": "must be negative", "type": "sign"},
+        {"loc": ["body", "solver"], "msg": "odd solver", "type": "x"},
+    ])
+    assert state.errors["ship.length_m"] == ["too long"]
+    assert state.errors["manoeuvre.rudder_angles_deg"] == ["bad angle"]
+    assert state.errors["ship.derivatives.Nr"] == ["must be negative"]
+    assert state.general_errors == ["odd solver"]
+
+
+def test_a_stored_request_comes_back_into_the_form() -> None:
+    state = forms.state_from_request({
+        "ship": {"preset": "paper-table1", "derivatives": {"Yv": -0.01}},
+        "manoeuvre": {"kind": "zigzag", "speed_kn": 12.5, "rudder_deg": 10.0, "heading_deg": 10},
+    })
+    assert state.preset == "paper-table1"
+    assert state.values["ship.derivatives.Yv"] == "-0.01"
+    assert state.values["manoeuvre.speed_kn"] == "12.5"
+    assert state.values["manoeuvre.kind"] == "zigzag"
+
+
+def circle_run(radius_m: float = 300.0, n: int = 721) -> dict:
+    """A steady starboard circle from the origin: the 90° point is at (R, R), 180° at (0, 2R)."""
+    t = [i * 0.5 for i in range(n)]
+    psi = [i * 0.5 for i in range(n)]  # one degree per second... 360° at t = 360 s
+    x = [radius_m * math.sin(math.radians(p)) for p in psi]
+    y = [radius_m * (1 - math.cos(math.radians(p))) for p in psi]
+    zeros = [0.0] * n
+    return {
+        "request": {"ship": {"beam_m": 12.0}, "manoeuvre": {"kind": "turning_circle"}},
+        "model": {"length_m": 80.0, "speed_m_s": 5.0},
+        "metrics": {"advance_m": radius_m, "transfer_m": radius_m, "tactical_diameter_m": 2 * radius_m},
+        "series": {"t_s": t, "x_m": x, "y_m": y, "psi_deg": psi, "r_deg_s": zeros,
+                   "v_m_s": zeros, "rudder_deg": zeros},
+    }
+
+
+def test_heading_crossings_are_interpolated() -> None:
+    run = circle_run()
+    p90 = heading_crossing(run["series"], 90.0)
+    assert p90 is not None
+    assert p90["x_m"] == pytest.approx(300.0, rel=1e-3)
+    assert p90["y_m"] == pytest.approx(300.0, rel=1e-3)
+    p180 = heading_crossing(run["series"], 180.0)
+    assert p180 is not None and p180["y_m"] == pytest.approx(600.0, rel=1e-3)
+    assert heading_crossing(run["series"], 400.0) is None
+
+
+def test_chart_data_has_events_dimensions_and_outlines() -> None:
+    data = build_chart_data(circle_run())
+    assert [e["label"] for e in data["events"]] == ["90°", "180°", "360°"]
+    names = {d["name"]: d for d in data["dimensions"]}
+    assert set(names) == {"advance", "transfer", "tactical_diameter"}
+    assert names["tactical_diameter"]["to"][1] == pytest.approx(600.0, rel=1e-3)
+    assert names["advance"]["to"][0] == pytest.approx(300.0, rel=1e-3)
+    assert len(data["outlines"]) == 9
+    assert data["series"]["drift_deg"][0] == 0.0
+
+
+def test_sample_rows_keeps_first_and_last() -> None:
+    rows = sample_rows({"t_s": list(range(1000)), "x_m": list(range(1000))}, 60)
+    assert len(rows) == 60 and rows[0]["t_s"] == 0 and rows[-1]["t_s"] == 999
+
+
+def test_units_and_minutes() -> None:
+    assert unit_of("time_to_90_deg_s") == "s"
+    assert unit_of("r_deg_s") == "°/s"
+    assert unit_of("advance_m") == "m"
+    assert unit_of("first_overshoot_deg") == "°"
+    row = next(r for r in metric_rows({"time_to_180_deg_s": 120.0}))
+    assert row.minutes == 2.0
+
+
+def test_number_format() -> None:
+    assert format_number(64.3051) == "64.31"
+    assert format_number(0) == "0"
+    assert format_number(None) == "–"
+    assert format_number(float("nan")) == "–"
+    assert format_number(12345.678) == "12\u202f346"
+
+
+def test_frame_ancestors_hook(monkeypatch: pytest.MonkeyPatch) -> None:
+    from app.web.config import get_web_settings
+
+    monkeypatch.setenv("SHIPLAB_WEB_FRAME_ANCESTORS", "'self' https://a.example")
+    get_web_settings.cache_clear()
+    try:
+        app = FastAPI()
+        registered = ["https://lms.example.edu"]
+        add_frame_ancestor_source(app, lambda: list(registered))
+        assert frame_ancestors(app) == ["'self'", "https://a.example", "https://lms.example.edu"]
+        registered.append("https://evil.example; script-src *")  # cannot inject a directive
+        assert "script-src *" not in content_security_policy(app).split("frame-ancestors")[1]
+    finally:
+        get_web_settings.cache_clear()
+
+
+def test_locale_negotiation_falls_back_to_english() -> None:
+    assert i18n.negotiate_locale(None) == "en"
+    assert i18n.negotiate_locale("xx-YY,zz;q=0.5") == "en"
+    assert i18n.negotiate_locale("en-GB,en;q=0.9") == "en"
