@@ -12,7 +12,8 @@ from app.web.i18n import gettext as _
 
 DERIVATIVE_NAMES = ("Yv", "Yr", "Nv", "Nr", "Yvdot", "Yrdot", "Nvdot", "Nrdot", "Ydelta", "Ndelta")
 
-MANOEUVRE_KINDS = ("turning_circle", "zigzag", "pullout", "spiral")
+# simcore writes units in ASCII ("deg", "m2"); the page shows them as a student reads them.
+UNIT_DISPLAY = {"deg": "°", "deg/s": "°/s", "1/deg": "1/°", "kg/m3": "kg/m³", "m2": "m²", "-": ""}
 
 
 @dataclass(frozen=True)
@@ -20,7 +21,8 @@ class FieldSpec:
     name: str  # dotted request path, also the HTML name, e.g. "ship.length_m"
     label: str
     kind: str = "number"  # number | select | list
-    required: bool = True  # False: blank means "automatic" / "estimated"
+    optional: bool = False  # True: blank is always fine ("automatic", "estimated")
+    null_when_blank: bool = False  # blank is sent as null (step rudder, automatic duration)
     blank_means: str = ""
     only_for: tuple[str, ...] = ()  # manoeuvre kinds that use the field (empty: all)
     choices: tuple[tuple[str, str], ...] = ()
@@ -33,7 +35,17 @@ class FieldSpec:
 
     @property
     def unit(self) -> str:
-        return str(getattr(self.limit, "unit", "") or "")
+        raw = str(getattr(self.limit, "unit", "") or "")
+        return UNIT_DISPLAY.get(raw, raw)
+
+    @property
+    def required(self) -> bool:
+        """Blank is an error unless a preset supplies it (simcore.limits says which are needed)."""
+        return not self.optional and bool(getattr(self.limit, "required", False))
+
+    @property
+    def exclusive_min(self) -> bool:
+        return bool(getattr(self.limit, "exclusive_min", False))
 
     @property
     def minimum(self) -> float | None:
@@ -61,12 +73,25 @@ class FieldGroup:
 
 
 def _limit(name: str) -> Any:
-    try:
-        from simcore import limits
-    except ImportError:  # pragma: no cover - simcore is a hard dependency; keeps pages importable
-        return None
-    fields = getattr(limits, "FIELDS", {})
-    return fields.get(name)
+    from simcore import limits
+
+    if name.startswith("ship.derivatives."):
+        return limits.DERIVATIVE_LIMIT
+    fields = limits.FIELDS
+    return fields.get(name) or fields.get(name + "[]")
+
+
+def manoeuvre_kinds() -> tuple[str, ...]:
+    from simcore import limits
+
+    return tuple(limits.MANOEUVRE_KINDS)
+
+
+def kind_defaults() -> dict[str, dict[str, float]]:
+    """Per-manoeuvre defaults (zig-zag 10/10 …), for the form script to switch with the kind."""
+    from simcore import limits
+
+    return {k: dict(v) for k, v in limits.KIND_DEFAULTS.items()}
 
 
 def _spec(name: str, label: str, **kwargs: Any) -> FieldSpec:
@@ -79,13 +104,15 @@ def kind_labels() -> dict[str, str]:
         "zigzag": _("Zig-zag"),
         "pullout": _("Pull-out"),
         "spiral": _("Spiral"),
+        "initial_turning": _("Initial turning"),
     }
 
 
 def model_choices() -> tuple[tuple[str, str], ...]:
+    from simcore import limits
+
     labels = {"linear": _("Linear sway–yaw (the paper's model)"), "mmg": _("MMG (nonlinear)")}
-    limit = _limit("model")
-    allowed = tuple(getattr(limit, "choices", None) or ("linear",))
+    allowed = tuple(limits.MODELS)
     return tuple((name, labels.get(name, name)) for name in allowed)
 
 
@@ -103,24 +130,26 @@ def form_groups() -> list[FieldGroup]:
         _spec("ship.water_density_kg_m3", _("Water density ρ")),
         _spec("ship.rudder_area_m2", _("Rudder area A_R")),
         _spec("ship.rudder_lift_slope_per_deg", _("Rudder lift slope dC_L/dδ")),
+        _spec("ship.rudder_x_ratio", _("Rudder position x_R/L")),
     ])
     manoeuvre = FieldGroup("manoeuvre", _("Manoeuvre"), [
         _spec("manoeuvre.kind", _("Manoeuvre"), kind="select",
-              choices=tuple((k, kinds[k]) for k in MANOEUVRE_KINDS)),
+              choices=tuple((k, kinds.get(k, k.replace("_", " "))) for k in manoeuvre_kinds())),
         _spec("manoeuvre.speed_kn", _("Approach speed")),
-        _spec("manoeuvre.rudder_deg", _("Rudder angle δ"), only_for=("turning_circle", "zigzag", "pullout"),
-              extra_help=_("Positive rudder turns the ship to port.")),
-        _spec("manoeuvre.heading_deg", _("Heading change to reverse the rudder"), only_for=("zigzag",)),
+        _spec("manoeuvre.rudder_deg", _("Rudder angle δ"),
+              only_for=("turning_circle", "zigzag", "pullout", "initial_turning")),
+        _spec("manoeuvre.heading_deg", _("Heading change ψ for the rudder reversal"),
+              only_for=("zigzag", "initial_turning")),
         _spec("manoeuvre.rudder_angles_deg", _("Rudder angles of the spiral"), kind="list",
               only_for=("spiral",), extra_help=_("Comma-separated list, e.g. 20, 10, 5, 0, -5, -10, -20.")),
-        _spec("manoeuvre.rudder_rate_deg_s", _("Rudder rate"), required=False,
+        _spec("manoeuvre.rudder_rate_deg_s", _("Rudder rate"), optional=True, null_when_blank=True,
               blank_means=_("Leave blank for a step rudder.")),
-        _spec("manoeuvre.duration_s", _("Duration"), required=False,
+        _spec("manoeuvre.duration_s", _("Duration"), optional=True, null_when_blank=True,
               blank_means=_("Leave blank to run until the manoeuvre is complete.")),
         _spec("model", _("Model"), kind="select", choices=model_choices()),
     ])
     advanced = FieldGroup("derivatives", _("Hydrodynamic derivatives (prime system)"), [
-        _spec(f"ship.derivatives.{name}", name, required=False,
+        _spec(f"ship.derivatives.{name}", name, optional=True,
               blank_means=_("Leave blank to use the estimate."))
         for name in DERIVATIVE_NAMES
     ])

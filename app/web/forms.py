@@ -15,10 +15,15 @@ from typing import Any
 from app.web.fields import DERIVATIVE_NAMES, FieldSpec, all_fields
 from app.web.i18n import gettext as _
 
-# Manoeuvre that goes with a preset when the paper printed one (Table 1: 25 kn, −35° rudder).
-PRESET_MANOEUVRES: dict[str, dict[str, Any]] = {
-    "paper-table1": {"kind": "turning_circle", "speed_kn": 25.0, "rudder_deg": -35.0},
-}
+
+
+def preset_manoeuvre(preset_name: str) -> dict[str, Any]:
+    """The manoeuvre that goes with a preset when the paper printed one (25 kn, −35° rudder)."""
+    from simcore import presets
+
+    if preset_name.startswith("paper-table1"):
+        return dict(getattr(presets, "PAPER_MANOEUVRE", {}))
+    return {}
 
 
 @dataclass
@@ -87,7 +92,7 @@ def preset_state(preset_name: str, ship_block: Mapping[str, Any]) -> FormState:
     """Defaults overlaid with a preset's particulars (and the paper's manoeuvre for its preset)."""
     state = default_state()
     state.preset = preset_name
-    request = {"ship": ship_block, "manoeuvre": PRESET_MANOEUVRES.get(preset_name, {})}
+    request = {"ship": ship_block, "manoeuvre": preset_manoeuvre(preset_name)}
     for name, value in _flatten(request).items():
         if name in all_fields():
             state.values[name] = _text(value)
@@ -123,6 +128,22 @@ def _assign(request: dict[str, Any], dotted: str, value: Any) -> None:
     node[parts[-1]] = value
 
 
+def _in_range(spec: FieldSpec, number: float) -> bool:
+    low, high = spec.minimum, spec.maximum
+    if low is not None and (number <= low if spec.exclusive_min else number < low):
+        return False
+    return not (high is not None and number > high)
+
+
+def range_message(spec: FieldSpec) -> str:
+    unit = f" {spec.unit}" if spec.unit else ""
+    if spec.exclusive_min:
+        return _("Must be more than %(min)s and at most %(max)s%(unit)s.") % {
+            "min": f"{spec.minimum:g}", "max": f"{spec.maximum:g}", "unit": unit}
+    return _("Must be between %(min)s and %(max)s%(unit)s.") % {
+        "min": f"{spec.minimum:g}", "max": f"{spec.maximum:g}", "unit": unit}
+
+
 def applies(spec: FieldSpec, kind: str) -> bool:
     return not spec.only_for or kind in spec.only_for
 
@@ -152,8 +173,8 @@ def parse_form(form: Mapping[str, str]) -> tuple[dict[str, Any] | None, FormStat
         if not raw:
             if spec.required and not state.preset:
                 state.add_error(name, _("Enter a value."))
-            elif spec.name.startswith("manoeuvre.") and not spec.required:
-                _assign(request, name, None)  # blank optional: step rudder / automatic duration
+            elif spec.null_when_blank:
+                _assign(request, name, None)  # blank: step rudder / automatic duration
             continue
         if spec.kind == "list":
             try:
@@ -165,11 +186,19 @@ def parse_form(form: Mapping[str, str]) -> tuple[dict[str, Any] | None, FormStat
                 state.add_error(name, _("Enter at least one rudder angle."))
                 continue
             _assign(request, name, numbers)
+            if not all(_in_range(spec, n) for n in numbers):
+                state.add_error(name, range_message(spec))
             continue
         try:
-            _assign(request, name, _parse_number(raw))
+            number = _parse_number(raw)
         except ValueError:
             state.add_error(name, _("Enter a number, e.g. 12.5."))
+            continue
+        _assign(request, name, number)
+        if not _in_range(spec, number):
+            # Checked here too so one submit lists every problem; simcore checks again (same
+            # limits object) plus the rules that span fields.
+            state.add_error(name, range_message(spec))
     if not request["ship"].get("derivatives"):
         request["ship"].pop("derivatives", None)
     request["model"] = request.pop("model", None) or "linear"

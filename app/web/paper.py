@@ -32,7 +32,9 @@ PRINTED_TABLE2: tuple[tuple[str, str, float, str, float], ...] = (
 def is_paper_setup(request: Mapping[str, Any]) -> bool:
     ship = request.get("ship") or {}
     manoeuvre = request.get("manoeuvre") or {}
-    return ship.get("preset") == PAPER_PRESET and manoeuvre.get("kind") == "turning_circle"
+    # Both paper presets (rho as printed, and rho = 1000 reproducing the printed m').
+    preset = str(ship.get("preset") or "")
+    return preset.startswith(PAPER_PRESET) and manoeuvre.get("kind") == "turning_circle"
 
 
 def fixed_step_request(request: Mapping[str, Any]) -> dict[str, Any]:

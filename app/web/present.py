@@ -96,19 +96,31 @@ MODEL_SCALARS = ("m_prime", "Iz_prime", "xG_prime", "stability_C")
 def model_rows(model: Mapping[str, Any], overridden: Mapping[str, Any]) -> dict[str, Any]:
     """Derivatives used and the other prime quantities, marking which the student overrode."""
     derivatives = model.get("derivatives") or {}
-    rows = [
-        {"name": name, "value": value, "source": _("your value") if name in overridden else _("estimate")}
-        for name, value in derivatives.items()
-    ]
+    sources = model.get("derivative_sources") or {}
+    source_names = {
+        "clarke1983": _("estimate, Clarke et al. 1983"),
+        "rudder_area_lift_slope": _("estimate from rudder area and lift slope"),
+    }
+    rows = []
+    for name, value in derivatives.items():
+        if name in overridden:
+            source = _("your value")
+        else:
+            raw = str(sources.get(name, ""))
+            source = source_names.get(raw, raw or _("estimate"))
+        rows.append({"name": name, "value": value, "source": source})
     scalars = [
         {"name": name, "value": model[name]} for name in MODEL_SCALARS if name in model
     ]
-    extras = [
-        {"name": key, "value": value}
-        for key, value in model.items()
-        if key not in MODEL_SCALARS and key != "derivatives" and key != "name"
-        and isinstance(value, int | float) and not isinstance(value, bool)
-    ]
+    extras = []
+    for key, value in model.items():
+        if key in MODEL_SCALARS or key in ("derivatives", "derivative_sources", "name"):
+            continue
+        if isinstance(value, dict):  # e.g. the Nomoto indices: one level, "nomoto.T_s"
+            extras += [{"name": f"{key}.{k}", "value": v} for k, v in value.items()
+                       if isinstance(v, int | float) and not isinstance(v, bool)]
+        elif isinstance(value, int | float) and not isinstance(value, bool):
+            extras.append({"name": key, "value": value})
     return {"derivatives": rows, "scalars": scalars, "extras": extras}
 
 

@@ -81,7 +81,12 @@ def page(browser: object, web_server: LiveServer, requests_log: RequestLog) -> I
     page = context.new_page()
     errors: list[str] = []
     page.on("pageerror", lambda exc: errors.append(str(exc)))
-    page.on("console", lambda msg: errors.append(msg.text) if msg.type == "error" else None)
+    # "Failed to load resource" is also logged for a page's own 404/422 (expected in some tests):
+    # failed sub-resources (scripts, styles, data) are caught by status below instead.
+    page.on("console", lambda msg: errors.append(msg.text)
+            if msg.type == "error" and not msg.text.startswith("Failed to load resource") else None)
+    page.on("response", lambda r: errors.append(f"{r.status} {r.url}")
+            if r.status >= 400 and r.request.resource_type != "document" else None)
     try:
         yield page
     finally:

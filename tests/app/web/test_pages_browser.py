@@ -100,11 +100,15 @@ def test_bad_value_shows_field_message_and_keeps_input(page: Any) -> None:
     assert "number" in page.locator("#f-ship-beam_m-error").inner_text()
     assert page.get_attribute("#f-ship-length_m", "aria-invalid") == "true"
     screenshot(page, "home-field-errors")
-    # Fix only the beam: the range message from simcore now sits at the length field.
+    # With the typing fixed, a rule that spans fields (|x_G| <= 0.25 L) comes from simcore and
+    # its message lands at the field its location names.
     page.fill("#f-ship-beam_m", "12.85")
+    page.fill("#f-ship-length_m", "82.8")
+    page.fill("#f-ship-xcg_m", "-30")
     page.click("#run-button")
-    page.wait_for_selector("#f-ship-length_m-error")
-    assert page.input_value("#f-ship-length_m") == "5000"
+    page.wait_for_selector("#f-ship-xcg_m-error")
+    assert "0.25 L" in page.inner_text("#f-ship-xcg_m-error")
+    assert page.input_value("#f-ship-xcg_m") == "-30"
     assert page.locator("#f-ship-beam_m-error").count() == 0
 
 
