@@ -1,0 +1,160 @@
+"""The lab form's fields: labels and grouping here, ranges/defaults/units/help from simcore.limits.
+
+Ranges live in one place (``simcore.limits``); this module only says how each input is shown.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from app.web.i18n import gettext as _
+
+DERIVATIVE_NAMES = ("Yv", "Yr", "Nv", "Nr", "Yvdot", "Yrdot", "Nvdot", "Nrdot", "Ydelta", "Ndelta")
+
+# simcore writes units in ASCII ("deg", "m2"); the page shows them as a student reads them.
+UNIT_DISPLAY = {"deg": "°", "deg/s": "°/s", "1/deg": "1/°", "kg/m3": "kg/m³", "m2": "m²", "-": ""}
+
+
+@dataclass(frozen=True)
+class FieldSpec:
+    name: str  # dotted request path, also the HTML name, e.g. "ship.length_m"
+    label: str
+    kind: str = "number"  # number | select | list
+    optional: bool = False  # True: blank is always fine ("automatic", "estimated")
+    null_when_blank: bool = False  # blank is sent as null (step rudder, automatic duration)
+    blank_means: str = ""
+    only_for: tuple[str, ...] = ()  # manoeuvre kinds that use the field (empty: all)
+    choices: tuple[tuple[str, str], ...] = ()
+    limit: Any = None
+    extra_help: str = ""
+
+    @property
+    def html_id(self) -> str:
+        return "f-" + self.name.replace(".", "-")
+
+    @property
+    def unit(self) -> str:
+        raw = str(getattr(self.limit, "unit", "") or "")
+        return UNIT_DISPLAY.get(raw, raw)
+
+    @property
+    def required(self) -> bool:
+        """Blank is an error unless a preset supplies it (simcore.limits says which are needed)."""
+        return not self.optional and bool(getattr(self.limit, "required", False))
+
+    @property
+    def exclusive_min(self) -> bool:
+        return bool(getattr(self.limit, "exclusive_min", False))
+
+    @property
+    def minimum(self) -> float | None:
+        return getattr(self.limit, "min", None)
+
+    @property
+    def maximum(self) -> float | None:
+        return getattr(self.limit, "max", None)
+
+    @property
+    def default(self) -> Any:
+        return getattr(self.limit, "default", None)
+
+    @property
+    def help(self) -> str:
+        parts = [str(getattr(self.limit, "help", "") or ""), self.extra_help]
+        return " ".join(p for p in parts if p)
+
+
+@dataclass
+class FieldGroup:
+    key: str
+    legend: str
+    fields: list[FieldSpec] = field(default_factory=list)
+
+
+def _limit(name: str) -> Any:
+    from simcore import limits
+
+    if name.startswith("ship.derivatives."):
+        return limits.DERIVATIVE_LIMIT
+    fields = limits.FIELDS
+    return fields.get(name) or fields.get(name + "[]")
+
+
+def manoeuvre_kinds() -> tuple[str, ...]:
+    from simcore import limits
+
+    return tuple(limits.MANOEUVRE_KINDS)
+
+
+def kind_defaults() -> dict[str, dict[str, float]]:
+    """Per-manoeuvre defaults (zig-zag 10/10 …), for the form script to switch with the kind."""
+    from simcore import limits
+
+    return {k: dict(v) for k, v in limits.KIND_DEFAULTS.items()}
+
+
+def _spec(name: str, label: str, **kwargs: Any) -> FieldSpec:
+    return FieldSpec(name=name, label=label, limit=_limit(name), **kwargs)
+
+
+def kind_labels() -> dict[str, str]:
+    return {
+        "turning_circle": _("Turning circle"),
+        "zigzag": _("Zig-zag"),
+        "pullout": _("Pull-out"),
+        "spiral": _("Spiral"),
+        "initial_turning": _("Initial turning"),
+    }
+
+
+def model_choices() -> tuple[tuple[str, str], ...]:
+    from simcore import limits
+
+    labels = {"linear": _("Linear sway–yaw (the paper's model)"), "mmg": _("MMG (nonlinear)")}
+    allowed = tuple(limits.MODELS)
+    return tuple((name, labels.get(name, name)) for name in allowed)
+
+
+def form_groups() -> list[FieldGroup]:
+    """The groups of the lab form, in tab order."""
+    kinds = kind_labels()
+    ship = FieldGroup("ship", _("Ship particulars"), [
+        _spec("ship.length_m", _("Waterline length L")),
+        _spec("ship.beam_m", _("Beam B")),
+        _spec("ship.draught_m", _("Draught T")),
+        _spec("ship.block_coefficient", _("Block coefficient C_B")),
+        _spec("ship.mass_t", _("Mass m")),
+        _spec("ship.xcg_m", _("Centre of gravity from midship x_G")),
+        _spec("ship.radius_of_gyration_ratio", _("Yaw radius of gyration k_zz/L")),
+        _spec("ship.water_density_kg_m3", _("Water density ρ")),
+        _spec("ship.rudder_area_m2", _("Rudder area A_R")),
+        _spec("ship.rudder_lift_slope_per_deg", _("Rudder lift slope dC_L/dδ")),
+        _spec("ship.rudder_x_ratio", _("Rudder position x_R/L")),
+    ])
+    manoeuvre = FieldGroup("manoeuvre", _("Manoeuvre"), [
+        _spec("manoeuvre.kind", _("Manoeuvre"), kind="select",
+              choices=tuple((k, kinds.get(k, k.replace("_", " "))) for k in manoeuvre_kinds())),
+        _spec("manoeuvre.speed_kn", _("Approach speed")),
+        _spec("manoeuvre.rudder_deg", _("Rudder angle δ"),
+              only_for=("turning_circle", "zigzag", "pullout", "initial_turning")),
+        _spec("manoeuvre.heading_deg", _("Heading change ψ for the rudder reversal"),
+              only_for=("zigzag", "initial_turning")),
+        _spec("manoeuvre.rudder_angles_deg", _("Rudder angles of the spiral"), kind="list",
+              only_for=("spiral",), extra_help=_("Comma-separated list, e.g. 20, 10, 5, 0, -5, -10, -20.")),
+        _spec("manoeuvre.rudder_rate_deg_s", _("Rudder rate"), optional=True, null_when_blank=True,
+              blank_means=_("Leave blank for a step rudder.")),
+        _spec("manoeuvre.duration_s", _("Duration"), optional=True, null_when_blank=True,
+              blank_means=_("Leave blank to run until the manoeuvre is complete.")),
+        _spec("model", _("Model"), kind="select", choices=model_choices()),
+    ])
+    advanced = FieldGroup("derivatives", _("Hydrodynamic derivatives (prime system)"), [
+        _spec(f"ship.derivatives.{name}", name, optional=True,
+              blank_means=_("Leave blank to use the estimate."))
+        for name in DERIVATIVE_NAMES
+    ])
+    return [ship, manoeuvre, advanced]
+
+
+def all_fields() -> dict[str, FieldSpec]:
+    return {spec.name: spec for group in form_groups() for spec in group.fields}
