@@ -5,15 +5,19 @@
 2. ``request.session["owner_id"]`` (signed Starlette session cookie);
 3. otherwise a new guest owner is created and remembered in the session.
 ``OptionalOwner`` does 1-2 only (read endpoints must not create guests for every anonymous GET).
+
+The dependencies are ``async``: a session object is created without I/O, and the owner lookup
+runs in one worker-thread hop (each sync dependency would cost its own hop).
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import AsyncIterator
 from typing import Annotated
 
 from fastapi import Depends, Request
 from sqlalchemy.orm import Session
+from starlette.concurrency import run_in_threadpool
 
 from app.core.config import Settings, get_settings
 from app.store import repo
@@ -23,7 +27,7 @@ from app.store.models import Owner
 SESSION_OWNER_KEY = "owner_id"
 
 
-def get_app_settings(request: Request) -> Settings:
+async def get_app_settings(request: Request) -> Settings:
     settings = getattr(request.app.state, "settings", None)
     return settings if isinstance(settings, Settings) else get_settings()
 
@@ -31,12 +35,15 @@ def get_app_settings(request: Request) -> Settings:
 SettingsDep = Annotated[Settings, Depends(get_app_settings)]
 
 
-def get_db(settings: SettingsDep) -> Iterator[Session]:
+async def get_db(settings: SettingsDep) -> AsyncIterator[Session]:
     session = get_session_factory(str(settings.database_url))()
     try:
         yield session
     finally:
-        session.close()
+        if session.in_transaction():
+            await run_in_threadpool(session.close)
+        else:
+            session.close()
 
 
 DbSession = Annotated[Session, Depends(get_db)]
@@ -47,34 +54,51 @@ def _session(request: Request) -> dict[str, object] | None:
     return request.scope.get("session")
 
 
-def find_current_owner(request: Request, db: Session) -> Owner | None:
+def owner_ids_of(request: Request) -> tuple[int | None, int | None]:
+    """(owner id set by a middleware, owner id in the session cookie), without I/O."""
     state_owner = getattr(request.state, "owner_id", None)
-    if state_owner is not None:
-        owner = repo.get_owner(db, int(state_owner))
-        if owner is not None:
-            return owner
     session = _session(request)
-    if session is not None:
-        raw = session.get(SESSION_OWNER_KEY)
-        if isinstance(raw, int) or (isinstance(raw, str) and raw.isdigit()):
-            owner = repo.get_owner(db, int(raw))
+    raw = session.get(SESSION_OWNER_KEY) if session is not None else None
+    from_session = int(raw) if isinstance(raw, int) or (isinstance(raw, str) and raw.isdigit()) \
+        else None
+    return (int(state_owner) if state_owner is not None else None), from_session
+
+
+def lookup_owner(db: Session, candidates: tuple[int | None, int | None]) -> Owner | None:
+    for owner_id in candidates:
+        if owner_id is not None:
+            owner = repo.get_owner(db, owner_id)
             if owner is not None:
                 return owner
     return None
 
 
-def get_optional_owner(request: Request, db: DbSession) -> Owner | None:
-    return find_current_owner(request, db)
-
-
-def get_current_owner(request: Request, db: DbSession) -> Owner:
-    owner = find_current_owner(request, db)
-    if owner is not None:
-        return owner
-    owner = repo.create_guest_owner(db)
+def remember_owner(request: Request, owner: Owner) -> None:
     session = _session(request)
-    if session is not None:
+    if session is not None and session.get(SESSION_OWNER_KEY) != owner.id:
         session[SESSION_OWNER_KEY] = owner.id
+
+
+def find_current_owner(request: Request, db: Session) -> Owner | None:
+    """Sync form (call from a worker thread): steps 1-2."""
+    return lookup_owner(db, owner_ids_of(request))
+
+
+def lookup_or_create_owner(db: Session, candidates: tuple[int | None, int | None]) -> Owner:
+    """Sync form (call from a worker thread): steps 1-3, without touching the cookie."""
+    return lookup_owner(db, candidates) or repo.create_guest_owner(db)
+
+
+async def get_optional_owner(request: Request, db: DbSession) -> Owner | None:
+    candidates = owner_ids_of(request)
+    if candidates == (None, None):
+        return None
+    return await run_in_threadpool(lookup_owner, db, candidates)
+
+
+async def get_current_owner(request: Request, db: DbSession) -> Owner:
+    owner = await run_in_threadpool(lookup_or_create_owner, db, owner_ids_of(request))
+    remember_owner(request, owner)
     return owner
 
 

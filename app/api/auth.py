@@ -12,9 +12,10 @@ from typing import Annotated
 
 from fastapi import Depends, Request
 from sqlalchemy.orm import Session
+from starlette.concurrency import run_in_threadpool
 
 from app.api.problems import Problem
-from app.deps import DbSession, find_current_owner, get_current_owner
+from app.deps import DbSession, lookup_or_create_owner, lookup_owner, owner_ids_of, remember_owner
 from app.store import repo
 from app.store.base import utcnow
 from app.store.models import ApiToken, Course, Owner
@@ -27,14 +28,18 @@ def _unauthorized(detail: str, error: str = "invalid_token") -> Problem:
                    headers={"WWW-Authenticate": f'{BEARER_CHALLENGE}, error="{error}"'})
 
 
-def _token_from_header(request: Request, db: Session) -> ApiToken | None:
+def bearer_value(request: Request) -> str | None:
     header = request.headers.get("authorization")
     if header is None:
         return None
     scheme, _, value = header.partition(" ")
     if scheme.lower() != "bearer" or not value.strip():
         raise _unauthorized("Use 'Authorization: Bearer <token>'.", "invalid_request")
-    token = repo.find_active_token(db, value.strip())
+    return value.strip()
+
+
+def check_token(db: Session, value: str) -> ApiToken:
+    token = repo.find_active_token(db, value)
     if token is None:
         raise _unauthorized("The token is unknown or has been revoked.")
     token.last_used_at = utcnow()
@@ -42,20 +47,20 @@ def _token_from_header(request: Request, db: Session) -> ApiToken | None:
     return token
 
 
-def optional_token(request: Request, db: DbSession) -> ApiToken | None:
-    return _token_from_header(request, db)
+async def optional_token(request: Request, db: DbSession) -> ApiToken | None:
+    value = bearer_value(request)
+    return None if value is None else await run_in_threadpool(check_token, db, value)
 
 
-def required_token(request: Request, db: DbSession) -> ApiToken:
-    token = _token_from_header(request, db)
-    if token is None:
+async def required_token(request: Request, db: DbSession) -> ApiToken:
+    value = bearer_value(request)
+    if value is None:
         raise Problem(401, "This endpoint needs 'Authorization: Bearer <token>' "
                            "(shiplab tokens create --course KEY --name NAME).",
                       type_name="unauthorized", headers={"WWW-Authenticate": BEARER_CHALLENGE})
-    return token
+    return await run_in_threadpool(check_token, db, value)
 
 
-OptionalToken = Annotated[ApiToken | None, Depends(optional_token)]
 RequiredToken = Annotated[ApiToken, Depends(required_token)]
 
 
@@ -79,20 +84,33 @@ class ApiClient:
     token: ApiToken | None
 
 
-def api_client(request: Request, db: DbSession, token: OptionalToken) -> ApiClient:
+def _token_owner(db: Session, value: str, scope: str | None) -> tuple[ApiToken, Owner]:
+    token = check_token(db, value)
+    if scope is not None:
+        require_scope(token, scope)
+    return token, repo.get_or_create_token_owner(db, token)
+
+
+async def api_client(request: Request, db: DbSession) -> ApiClient:
     """Caller allowed to create runs: a token with the simulate scope, or a session owner."""
-    if token is not None:
-        require_scope(token, repo.SCOPE_SIMULATE)
-        return ApiClient(repo.get_or_create_token_owner(db, token), token.course_id, token)
-    owner = get_current_owner(request, db)
+    value = bearer_value(request)
+    if value is not None:
+        token, owner = await run_in_threadpool(_token_owner, db, value, repo.SCOPE_SIMULATE)
+        return ApiClient(owner, token.course_id, token)
+    owner = await run_in_threadpool(lookup_or_create_owner, db, owner_ids_of(request))
+    remember_owner(request, owner)
     return ApiClient(owner, owner.course_id, None)
 
 
-def api_reader(request: Request, db: DbSession, token: OptionalToken) -> Owner | None:
+async def api_reader(request: Request, db: DbSession) -> Owner | None:
     """Caller reading its own runs; None when nobody is known (reads never create guests)."""
-    if token is not None:
-        return repo.get_or_create_token_owner(db, token)
-    return find_current_owner(request, db)
+    value = bearer_value(request)
+    if value is not None:
+        return (await run_in_threadpool(_token_owner, db, value, None))[1]
+    candidates = owner_ids_of(request)
+    if candidates == (None, None):
+        return None
+    return await run_in_threadpool(lookup_owner, db, candidates)
 
 
 Client = Annotated[ApiClient, Depends(api_client)]

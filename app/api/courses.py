@@ -28,10 +28,10 @@ async def list_course_runs(
     cursor: Annotated[str | None, Query(max_length=32)] = None,
 ) -> dict[str, Any]:
     require_scope(token, repo.SCOPE_RUNS_READ)
-    course = require_course(db, token, course_key)
+    course = await run_in_threadpool(require_course, db, token, course_key)
     try:
         service.decode_cursor(cursor)
     except ValueError:
         raise Problem(422, "The cursor is not one this server issued.",
                       type_name="validation") from None
-    return await run_in_threadpool(service.list_course_simulations, db, course.id, limit, cursor)
+    return await service.list_course_simulations(db, course.id, limit, cursor)

@@ -5,11 +5,10 @@ from __future__ import annotations
 from typing import Annotated, Any
 
 from fastapi import APIRouter, Header, Path, Query
-from fastapi.responses import JSONResponse
 from pydantic import BaseModel, ConfigDict
-from starlette.concurrency import run_in_threadpool
 
 from app.api.auth import Client, Reader
+from app.api.fastjson import FastJSONResponse
 from app.api.problems import Problem, validation_problem
 from app.api.responses import problems
 from app.api.schemas import RunPage, SimulationRequest
@@ -17,7 +16,8 @@ from app.deps import DbSession, SettingsDep
 from app.services import simulations as service
 from app.services.runner import Overloaded, SimulationFailed
 
-router = APIRouter(prefix="/api/v1/simulations", tags=["simulations"])
+router = APIRouter(prefix="/api/v1/simulations", tags=["simulations"],
+                   default_response_class=FastJSONResponse)
 
 MAX_ID = 2**31 - 1  # fits every backend's integer column
 IDEMPOTENCY_KEY_PATTERN = r"^[\x21-\x7e]{1,255}$"
@@ -63,7 +63,7 @@ def translate(exc: Exception) -> Problem | None:
                         **problems(400, 401, 403, 413, 422, 503)})
 async def create_simulation(body: SimulationRequest, db: DbSession, client: Client,
                             settings: SettingsDep,
-                            idempotency_key: IdempotencyKeyHeader = None) -> JSONResponse:
+                            idempotency_key: IdempotencyKeyHeader = None) -> FastJSONResponse:
     try:
         created = await service.create_simulation_result(
             db, owner_id=client.owner.id, request=body.to_simcore(),
@@ -76,13 +76,13 @@ async def create_simulation(body: SimulationRequest, db: DbSession, client: Clie
     headers = {"Location": f"/api/v1/simulations/{created.run_id}"}
     if created.replayed:
         headers["Idempotent-Replayed"] = "true"
-    return JSONResponse(created.body, status_code=201, headers=headers)
+    return FastJSONResponse(created.body, status_code=201, headers=headers)
 
 
 @router.get("/{run_id}", summary="One of your runs (series regenerated)", response_model=None,
             responses={200: {"model": SimulationResult}, **problems(401, 404, 422, 503)})
 async def read_simulation(run_id: RunId, db: DbSession, owner: Reader,
-                          include_series: bool = True) -> JSONResponse:
+                          include_series: bool = True) -> FastJSONResponse:
     if owner is None:
         raise Problem(404, f"No run {run_id} of yours.", type_name="not-found")
     try:
@@ -91,7 +91,7 @@ async def read_simulation(run_id: RunId, db: DbSession, owner: Reader,
         raise translate(exc) from exc  # type: ignore[misc]
     if body is None:
         raise Problem(404, f"No run {run_id} of yours.", type_name="not-found")
-    return JSONResponse(body)
+    return FastJSONResponse(body)
 
 
 @router.get("", summary="Your runs, newest first", response_model=RunPage,
@@ -110,4 +110,4 @@ async def list_simulations(
                       "field": "cursor", "msg": "invalid cursor", "type": "invalid"}]) from None
     if owner is None:
         return {"items": [], "next_cursor": None}
-    return await run_in_threadpool(service.list_simulations, db, owner.id, limit, cursor)
+    return await service.list_simulations(db, owner.id, limit, cursor)

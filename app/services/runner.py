@@ -9,9 +9,11 @@ timeout (→ 503) so a pathological input cannot hold a request open forever.
 from __future__ import annotations
 
 import asyncio
+import hashlib
 import json
 import logging
 import threading
+from collections import OrderedDict
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
@@ -33,7 +35,7 @@ class SimRunner:
         self.timeout_s = timeout_s
 
     async def simulate(self, request: dict[str, Any]) -> dict[str, Any]:
-        return await self.call(_simulate, request)
+        return await self.call(simulate_cached, request)
 
     async def call(self, fn: Any, *args: Any) -> Any:
         if not self._slots.acquire(blocking=False):
@@ -52,6 +54,52 @@ class SimRunner:
 
     def shutdown(self) -> None:
         self._pool.shutdown(wait=False, cancel_futures=True)
+
+
+def request_key(request: dict[str, Any]) -> str:
+    """Canonical SHA-256 of a request (also the idempotency fingerprint)."""
+    text = json.dumps(request, sort_keys=True, separators=(",", ":"), allow_nan=False)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+class ResultCache:
+    """Small LRU of simulate() results by canonical request: simcore is deterministic, and the
+    same request comes back often (every learner starts from the preset; GET regenerates the
+    series of a stored run). Results are shared: treat them as read-only."""
+
+    def __init__(self, size: int) -> None:
+        self.size = size
+        self._items: OrderedDict[str, dict[str, Any]] = OrderedDict()
+        self._lock = threading.Lock()
+
+    def get(self, key: str) -> dict[str, Any] | None:
+        with self._lock:
+            found = self._items.get(key)
+            if found is not None:
+                self._items.move_to_end(key)
+            return found
+
+    def put(self, key: str, value: dict[str, Any]) -> None:
+        if self.size <= 0:
+            return
+        with self._lock:
+            self._items[key] = value
+            self._items.move_to_end(key)
+            while len(self._items) > self.size:
+                self._items.popitem(last=False)
+
+
+CACHE = ResultCache(size=512)
+
+
+def simulate_cached(request: dict[str, Any], key: str | None = None) -> dict[str, Any]:
+    """simcore.simulate through the cache; runs in a worker thread."""
+    key = key or request_key(request)
+    found = CACHE.get(key)
+    if found is None:
+        found = _simulate(request)
+        CACHE.put(key, found)
+    return found
 
 
 def _simulate(request: dict[str, Any]) -> dict[str, Any]:

@@ -15,8 +15,7 @@ from __future__ import annotations
 
 import base64
 import binascii
-import hashlib
-import json
+import functools
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from typing import Any
@@ -26,7 +25,7 @@ from sqlalchemy.orm import Session
 from starlette.concurrency import run_in_threadpool
 
 from app.core.config import Settings, get_settings
-from app.services.runner import get_runner
+from app.services.runner import get_runner, request_key, simulate_cached
 from app.store import repo
 from app.store.models import Run
 
@@ -54,8 +53,7 @@ class CreatedRun:
 
 
 def canonical_hash(payload: Any) -> str:
-    text = json.dumps(payload, sort_keys=True, separators=(",", ":"), allow_nan=False)
-    return hashlib.sha256(text.encode()).hexdigest()
+    return request_key(payload)
 
 
 def check_bounds(request: dict[str, Any], settings: Settings) -> None:
@@ -154,25 +152,37 @@ def _replay(db: Session, owner_id: int, key: str, request_hash: str) -> Run | No
     return repo.get_run(db, row.run_id) if row.run_id is not None else None
 
 
+def _simulate_and_store(db: Session, settings: Settings, *, owner_id: int,
+                        course_id: int | None, request: dict[str, Any], request_hash: str,
+                        idempotency_key: str | None) -> tuple[Run, dict[str, Any], bool]:
+    """Worker-thread half of a create: simulate, then commit (one thread hop in all)."""
+    response = simulate_cached(request, request_hash)
+    check_series_length(response, settings)
+    run, replayed = _store(db, owner_id=owner_id, course_id=course_id, request=request,
+                           response=response, idempotency_key=idempotency_key,
+                           request_hash=request_hash)
+    if replayed:
+        response = simulate_cached(run.request)
+    return run, response, replayed
+
+
 async def create_simulation_result(
     db: Session, *, owner_id: int, request: dict[str, Any], course_id: int | None = None,
     idempotency_key: str | None = None, settings: Settings | None = None,
 ) -> CreatedRun:
     settings = settings or get_settings()
     request_hash = canonical_hash(request)
+    runner = _runner(settings)
     if idempotency_key is not None:
         first = await run_in_threadpool(_replay, db, owner_id, idempotency_key, request_hash)
         if first is not None:
-            regenerated = await _runner(settings).simulate(first.request)
+            regenerated = await runner.simulate(first.request)
             return CreatedRun(first.id, _run_body(first, regenerated), replayed=True)
     check_bounds(request, settings)
-    response = await _runner(settings).simulate(request)
-    check_series_length(response, settings)
-    run, replayed = await run_in_threadpool(
-        _store, db, owner_id=owner_id, course_id=course_id, request=request, response=response,
-        idempotency_key=idempotency_key, request_hash=request_hash)
-    if replayed:
-        response = await _runner(settings).simulate(run.request)
+    run, response, replayed = await runner.call(
+        functools.partial(_simulate_and_store, db, settings, owner_id=owner_id,
+                          course_id=course_id, request=request, request_hash=request_hash,
+                          idempotency_key=idempotency_key))
     return CreatedRun(run.id, _run_body(run, response), replayed=replayed)
 
 
@@ -186,10 +196,27 @@ async def create_simulation(
     return created.body
 
 
-async def get_simulation(db: Session, run_id: int, owner_id: int, *,
+MAX_RUN_ID = 2**31 - 1
+
+
+def parse_run_id(run_id: int | str) -> int | None:
+    """A run id from a URL (pages pass strings); None for anything that cannot be one."""
+    if isinstance(run_id, bool):
+        return None
+    if isinstance(run_id, str):
+        if not run_id.isdigit() or len(run_id) > 10:
+            return None
+        run_id = int(run_id)
+    return run_id if 1 <= run_id <= MAX_RUN_ID else None
+
+
+async def get_simulation(db: Session, run_id: int | str, owner_id: int, *,
                          include_series: bool = True) -> dict[str, Any] | None:
     """The owner's run (None if absent or someone else's), series regenerated on demand."""
-    run = await run_in_threadpool(repo.get_owner_run, db, run_id, owner_id)
+    parsed = parse_run_id(run_id)
+    if parsed is None:
+        return None
+    run = await run_in_threadpool(repo.get_owner_run, db, parsed, owner_id)
     if run is None:
         return None
     if not include_series:
@@ -234,17 +261,29 @@ def _page(runs: list[Run], limit: int) -> tuple[list[Run], str | None]:
     return runs, None
 
 
-def list_simulations(db: Session, owner_id: int, limit: int = 20, cursor: str | None = None
-                     ) -> dict[str, Any]:
-    """The owner's runs, newest first: ``{"items": [summary…], "next_cursor": str | None}``."""
+async def list_simulations(db: Session, owner_id: int, limit: int = 20,
+                           cursor: str | None = None) -> dict[str, Any]:
+    """The owner's runs, newest first: ``{"items": [summary…], "next_cursor": str | None}``.
+
+    Raises ValueError for a cursor this server did not issue."""
+    return await run_in_threadpool(_list_simulations, db, owner_id, limit, cursor)
+
+
+def _list_simulations(db: Session, owner_id: int, limit: int, cursor: str | None
+                      ) -> dict[str, Any]:
     limit = max(1, min(limit, MAX_PAGE))
     runs = repo.list_owner_runs(db, owner_id, limit=limit + 1, before_id=decode_cursor(cursor))
     page, next_cursor = _page(runs, limit)
     return {"items": [run_summary(r) for r in page], "next_cursor": next_cursor}
 
 
-def list_course_simulations(db: Session, course_id: int, limit: int = 20,
-                            cursor: str | None = None) -> dict[str, Any]:
+async def list_course_simulations(db: Session, course_id: int, limit: int = 20,
+                                  cursor: str | None = None) -> dict[str, Any]:
+    return await run_in_threadpool(_list_course_simulations, db, course_id, limit, cursor)
+
+
+def _list_course_simulations(db: Session, course_id: int, limit: int, cursor: str | None
+                             ) -> dict[str, Any]:
     limit = max(1, min(limit, MAX_PAGE))
     runs = repo.list_course_runs(db, course_id, limit=limit + 1, before_id=decode_cursor(cursor))
     page, next_cursor = _page(runs, limit)

@@ -1,0 +1,180 @@
+"""Throughput and latency of ``POST /api/v1/simulations`` against ``/healthz`` of the same server.
+
+One uvicorn server (``tests.support.server.LiveServer``: a child process on a loopback port with
+its own SQLite file) is measured in one run: first ``GET /healthz`` (the baseline: the HTTP stack
+and middleware only), then ``POST /api/v1/simulations`` (validation, simcore, commit, JSON). Both
+use the same load generator: 64 concurrent keep-alive connections, a fixed number of requests each, a
+minimal asyncio HTTP/1.1 client (lighter than httpx, so the client steals less CPU from the server
+on a small machine). It prints requests/s, p50/p99 latency and the ratio POST/healthz, then the
+stored bytes per run measured on the SQLite file.
+
+    .venv/bin/python bench/bench_api.py [--clients 64] [--requests 3000] [--series]
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import json
+import sqlite3
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from tests.support.server import LiveServer  # noqa: E402
+
+SIM_BODY = {"ship": {"preset": "paper-table1"},
+            "manoeuvre": {"kind": "turning_circle", "speed_kn": 25, "rudder_deg": -35}}
+
+
+class Connection:
+    """One keep-alive HTTP/1.1 connection (Content-Length bodies only: what uvicorn sends)."""
+
+    def __init__(self, host: str, port: int) -> None:
+        self.host, self.port = host, port
+        self.reader: asyncio.StreamReader | None = None
+        self.writer: asyncio.StreamWriter | None = None
+        self.cookie = ""
+
+    async def open(self) -> None:
+        self.reader, self.writer = await asyncio.open_connection(self.host, self.port)
+
+    async def request(self, method: str, path: str, body: bytes = b"") -> tuple[int, bytes]:
+        assert self.reader is not None and self.writer is not None
+        head = f"{method} {path} HTTP/1.1\r\nHost: {self.host}:{self.port}\r\n"
+        if self.cookie:
+            head += f"Cookie: {self.cookie}\r\n"
+        if body:
+            head += f"Content-Type: application/json\r\nContent-Length: {len(body)}\r\n"
+        self.writer.write(head.encode() + b"\r\n" + body)
+        status_line = await self.reader.readline()
+        status = int(status_line.split()[1])
+        length = 0
+        while True:
+            line = await self.reader.readline()
+            if line in (b"\r\n", b""):
+                break
+            name, _, value = line.decode().partition(":")
+            if name.lower() == "content-length":
+                length = int(value)
+            elif name.lower() == "set-cookie" and not self.cookie:
+                self.cookie = value.strip().split(";", 1)[0]
+        payload = await self.reader.readexactly(length)
+        return status, payload
+
+    def close(self) -> None:
+        if self.writer is not None:
+            self.writer.close()
+
+
+async def load(port: int, method: str, path: str, body: bytes, clients: int, total: int
+               ) -> tuple[float, list[float], int]:
+    """Run ``total`` requests over ``clients`` connections; (elapsed_s, latencies_s, errors)."""
+    connections = [Connection("127.0.0.1", port) for _ in range(clients)]
+    await asyncio.gather(*(c.open() for c in connections))
+    latencies: list[float] = []
+    errors = 0
+    remaining = total
+
+    async def worker(conn: Connection) -> None:
+        nonlocal remaining, errors
+        while remaining > 0:
+            remaining -= 1
+            start = time.perf_counter()
+            status, _ = await conn.request(method, path, body)
+            latencies.append(time.perf_counter() - start)
+            if status >= 400:
+                errors += 1
+
+    started = time.perf_counter()
+    await asyncio.gather(*(worker(c) for c in connections))
+    elapsed = time.perf_counter() - started
+    for conn in connections:
+        conn.close()
+    return elapsed, latencies, errors
+
+
+def percentile(values: list[float], q: float) -> float:
+    ordered = sorted(values)
+    return ordered[min(len(ordered) - 1, int(round(q * (len(ordered) - 1))))]
+
+
+def report(name: str, elapsed: float, latencies: list[float], errors: int) -> float:
+    rate = len(latencies) / elapsed
+    print(f"{name:<28} {rate:9.0f} req/s   p50 {percentile(latencies, 0.5) * 1e3:7.2f} ms   "
+          f"p99 {percentile(latencies, 0.99) * 1e3:7.2f} ms   errors {errors}")
+    return rate
+
+
+def stored_bytes_per_run(db_path: Path) -> tuple[float, float, int]:
+    """(JSON+column bytes per run row, file bytes per run, rows) on the SQLite file."""
+    connection = sqlite3.connect(db_path)
+    try:
+        connection.execute("PRAGMA wal_checkpoint(TRUNCATE)")
+        rows = connection.execute("SELECT COUNT(*) FROM runs").fetchone()[0]
+        payload = connection.execute(
+            "SELECT AVG(LENGTH(request) + LENGTH(metrics) + LENGTH(criteria) + LENGTH(warnings)"
+            " + LENGTH(simcore_version) + 40) FROM runs").fetchone()[0]
+        page_size = connection.execute("PRAGMA page_size").fetchone()[0]
+        pages = connection.execute(
+            "SELECT SUM(pgsize) FROM dbstat WHERE name IN ('runs', 'ix_runs_owner_id_id', "
+            "'ix_runs_course_id_id')").fetchone()[0] if _has_dbstat(connection) else None
+        on_disk = (pages or page_size * connection.execute("PRAGMA page_count").fetchone()[0])
+        return float(payload), on_disk / max(rows, 1), rows
+    finally:
+        connection.close()
+
+
+def _has_dbstat(connection: sqlite3.Connection) -> bool:
+    try:
+        connection.execute("SELECT 1 FROM dbstat LIMIT 1")
+        return True
+    except sqlite3.OperationalError:
+        return False
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--clients", type=int, default=64)
+    parser.add_argument("--requests", type=int, default=3000, help="requests per endpoint")
+    parser.add_argument("--no-series", action="store_true",
+                        help="POST with output.include_series=false (what autograders need)")
+    args = parser.parse_args()
+
+    body = dict(SIM_BODY)
+    if args.no_series:
+        body["output"] = {"include_series": False}
+    payload = json.dumps(body).encode()
+    with tempfile.TemporaryDirectory() as tmp:
+        server = LiveServer(data_dir=Path(tmp) / "var").start()
+        try:
+            asyncio.run(load(server.port, "GET", "/healthz", b"", 8, 200))  # warm-up
+            asyncio.run(load(server.port, "POST", "/api/v1/simulations", payload, 8, 100))
+            print(f"{args.clients} clients, {args.requests} requests per endpoint, "
+                  f"loopback {server.url}")
+            h = report("GET /healthz (baseline)",
+                       *asyncio.run(load(server.port, "GET", "/healthz", b"", args.clients,
+                                         args.requests)))
+            elapsed, latencies, errors = asyncio.run(
+                load(server.port, "POST", "/api/v1/simulations", payload, args.clients,
+                     args.requests))
+            label = "POST /api/v1/simulations" + (" (no series)" if args.no_series else "")
+            p = report(label, elapsed, latencies, errors)
+            print(f"ratio POST/healthz: {p / h:.2f} (aim >= 0.50); "
+                  f"POST p99 {percentile(latencies, 0.99) * 1e3:.1f} ms (aim <= 100 ms)")
+            json_bytes, disk_bytes, rows = stored_bytes_per_run(Path(tmp) / "var" / "shiplab.db")
+            projected_gb = disk_bytes * 100_000 * 50 / 1e9
+            print(f"storage: {rows} runs, {json_bytes:.0f} B of column data per run, "
+                  f"{disk_bytes:.0f} B per run on disk (table + indexes); "
+                  f"100,000 learners x 50 runs = 5,000,000 runs ~ {projected_gb:.1f} GB")
+        finally:
+            server.stop()
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
