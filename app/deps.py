@@ -21,8 +21,9 @@ from starlette.concurrency import run_in_threadpool
 
 from app.core.config import Settings, get_settings
 from app.store import repo
-from app.store.db import get_session_factory
+from app.store.db import get_session_factory, release, run_read
 from app.store.models import Owner
+from app.store.writer import get_writer
 
 SESSION_OWNER_KEY = "owner_id"
 
@@ -65,12 +66,15 @@ def owner_ids_of(request: Request) -> tuple[int | None, int | None]:
 
 
 def lookup_owner(db: Session, candidates: tuple[int | None, int | None]) -> Owner | None:
-    for owner_id in candidates:
-        if owner_id is not None:
-            owner = repo.get_owner(db, owner_id)
-            if owner is not None:
-                return owner
-    return None
+    try:
+        for owner_id in candidates:
+            if owner_id is not None:
+                owner = repo.get_owner(db, owner_id)
+                if owner is not None:
+                    return owner
+        return None
+    finally:
+        release(db)
 
 
 def remember_owner(request: Request, owner: Owner) -> None:
@@ -89,16 +93,34 @@ def lookup_or_create_owner(db: Session, candidates: tuple[int | None, int | None
     return lookup_owner(db, candidates) or repo.create_guest_owner(db)
 
 
-async def get_optional_owner(request: Request, db: DbSession) -> Owner | None:
+def _new_guest(db: Session) -> Owner:
+    owner = Owner(kind="guest", guest_key=repo.new_guest_key())
+    db.add(owner)
+    db.flush()
+    return owner
+
+
+async def resolve_owner(request: Request, db: Session, *, create: bool) -> Owner | None:
+    """Steps 1-3 (3 only with ``create``); a new guest is committed by the group writer."""
     candidates = owner_ids_of(request)
-    if candidates == (None, None):
-        return None
-    return await run_in_threadpool(lookup_owner, db, candidates)
+    owner = None
+    if candidates != (None, None):
+        owner = await run_read(db, lookup_owner, candidates)
+    if owner is None and create:
+        url = str(db.get_bind().url.render_as_string(hide_password=False))
+        owner = await get_writer(url).submit(_new_guest)
+    if owner is not None:
+        remember_owner(request, owner)
+    return owner
+
+
+async def get_optional_owner(request: Request, db: DbSession) -> Owner | None:
+    return await resolve_owner(request, db, create=False)
 
 
 async def get_current_owner(request: Request, db: DbSession) -> Owner:
-    owner = await run_in_threadpool(lookup_or_create_owner, db, owner_ids_of(request))
-    remember_owner(request, owner)
+    owner = await resolve_owner(request, db, create=True)
+    assert owner is not None
     return owner
 
 

@@ -3,10 +3,10 @@
 One uvicorn server (``tests.support.server.LiveServer``: a child process on a loopback port with
 its own SQLite file) is measured in one run: first ``GET /healthz`` (the baseline: the HTTP stack
 and middleware only), then ``POST /api/v1/simulations`` (validation, simcore, commit, JSON). Both
-use the same load generator: 64 concurrent keep-alive connections, a fixed number of requests each, a
-minimal asyncio HTTP/1.1 client (lighter than httpx, so the client steals less CPU from the server
-on a small machine). It prints requests/s, p50/p99 latency and the ratio POST/healthz, then the
-stored bytes per run measured on the SQLite file.
+use the same load generator: 64 concurrent keep-alive connections, a fixed number of requests
+each, a minimal asyncio HTTP/1.1 client (lighter than httpx, so the client steals less CPU from
+the server on a small machine). It prints requests/s, p50/p99 latency and the ratio
+POST/healthz, then the stored bytes per run measured on the SQLite file.
 
     .venv/bin/python bench/bench_api.py [--clients 64] [--requests 3000] [--series]
 """
@@ -39,11 +39,22 @@ class Connection:
         self.reader: asyncio.StreamReader | None = None
         self.writer: asyncio.StreamWriter | None = None
         self.cookie = ""
+        self.reconnects = 0
 
     async def open(self) -> None:
         self.reader, self.writer = await asyncio.open_connection(self.host, self.port)
 
     async def request(self, method: str, path: str, body: bytes = b"") -> tuple[int, bytes]:
+        """One request; a connection the server closed is reopened once (counted by caller)."""
+        try:
+            return await self._request(method, path, body)
+        except (ConnectionError, asyncio.IncompleteReadError, IndexError):
+            self.close()
+            self.reconnects += 1
+            await self.open()
+            return await self._request(method, path, body)
+
+    async def _request(self, method: str, path: str, body: bytes) -> tuple[int, bytes]:
         assert self.reader is not None and self.writer is not None
         head = f"{method} {path} HTTP/1.1\r\nHost: {self.host}:{self.port}\r\n"
         if self.cookie:
@@ -93,8 +104,11 @@ async def load(port: int, method: str, path: str, body: bytes, clients: int, tot
     started = time.perf_counter()
     await asyncio.gather(*(worker(c) for c in connections))
     elapsed = time.perf_counter() - started
+    reconnects = sum(c.reconnects for c in connections)
     for conn in connections:
         conn.close()
+    if reconnects:
+        print(f"  ({reconnects} connections closed by the server were reopened)")
     return elapsed, latencies, errors
 
 

@@ -12,12 +12,11 @@ from typing import Annotated
 
 from fastapi import Depends, Request
 from sqlalchemy.orm import Session
-from starlette.concurrency import run_in_threadpool
 
 from app.api.problems import Problem
-from app.deps import DbSession, lookup_or_create_owner, lookup_owner, owner_ids_of, remember_owner
+from app.deps import DbSession, resolve_owner
 from app.store import repo
-from app.store.base import utcnow
+from app.store.db import release, run_read
 from app.store.models import ApiToken, Course, Owner
 
 BEARER_CHALLENGE = 'Bearer realm="shiplab"'
@@ -41,15 +40,12 @@ def bearer_value(request: Request) -> str | None:
 def check_token(db: Session, value: str) -> ApiToken:
     token = repo.find_active_token(db, value)
     if token is None:
+        release(db)
         raise _unauthorized("The token is unknown or has been revoked.")
-    token.last_used_at = utcnow()
-    db.commit()
+    repo.touch_token(db, token)
     return token
 
 
-async def optional_token(request: Request, db: DbSession) -> ApiToken | None:
-    value = bearer_value(request)
-    return None if value is None else await run_in_threadpool(check_token, db, value)
 
 
 async def required_token(request: Request, db: DbSession) -> ApiToken:
@@ -58,7 +54,14 @@ async def required_token(request: Request, db: DbSession) -> ApiToken:
         raise Problem(401, "This endpoint needs 'Authorization: Bearer <token>' "
                            "(shiplab tokens create --course KEY --name NAME).",
                       type_name="unauthorized", headers={"WWW-Authenticate": BEARER_CHALLENGE})
-    return await run_in_threadpool(check_token, db, value)
+    return await run_read(db, _checked, value)
+
+
+def _checked(db: Session, value: str) -> ApiToken:
+    try:
+        return check_token(db, value)
+    finally:
+        release(db)
 
 
 RequiredToken = Annotated[ApiToken, Depends(required_token)]
@@ -72,6 +75,7 @@ def require_scope(token: ApiToken, scope: str) -> None:
 def require_course(db: Session, token: ApiToken, course_key: str) -> Course:
     """The token's course if it is ``course_key``; 403 for any other course (existing or not)."""
     course = repo.get_course(db, token.course_id)
+    release(db)
     if course is None or course.key != course_key:
         raise Problem(403, "This token belongs to another course.", type_name="forbidden")
     return course
@@ -85,20 +89,23 @@ class ApiClient:
 
 
 def _token_owner(db: Session, value: str, scope: str | None) -> tuple[ApiToken, Owner]:
-    token = check_token(db, value)
-    if scope is not None:
-        require_scope(token, scope)
-    return token, repo.get_or_create_token_owner(db, token)
+    try:
+        token = check_token(db, value)
+        if scope is not None:
+            require_scope(token, scope)
+        return token, repo.get_or_create_token_owner(db, token)
+    finally:
+        release(db)
 
 
 async def api_client(request: Request, db: DbSession) -> ApiClient:
     """Caller allowed to create runs: a token with the simulate scope, or a session owner."""
     value = bearer_value(request)
     if value is not None:
-        token, owner = await run_in_threadpool(_token_owner, db, value, repo.SCOPE_SIMULATE)
+        token, owner = await run_read(db, _token_owner, value, repo.SCOPE_SIMULATE)
         return ApiClient(owner, token.course_id, token)
-    owner = await run_in_threadpool(lookup_or_create_owner, db, owner_ids_of(request))
-    remember_owner(request, owner)
+    owner = await resolve_owner(request, db, create=True)
+    assert owner is not None
     return ApiClient(owner, owner.course_id, None)
 
 
@@ -106,11 +113,8 @@ async def api_reader(request: Request, db: DbSession) -> Owner | None:
     """Caller reading its own runs; None when nobody is known (reads never create guests)."""
     value = bearer_value(request)
     if value is not None:
-        return (await run_in_threadpool(_token_owner, db, value, None))[1]
-    candidates = owner_ids_of(request)
-    if candidates == (None, None):
-        return None
-    return await run_in_threadpool(lookup_owner, db, candidates)
+        return (await run_read(db, _token_owner, value, None))[1]
+    return await resolve_owner(request, db, create=False)
 
 
 Client = Annotated[ApiClient, Depends(api_client)]

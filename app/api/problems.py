@@ -165,6 +165,18 @@ def install_problem_handlers(app: FastAPI) -> None:
                 return renderer(request, 422, "The request is invalid.", errors)
             return validation_problem(errors, instance=request.url.path)
 
+    from sqlalchemy.exc import OperationalError
+    from sqlalchemy.exc import TimeoutError as PoolTimeout
+
+    @app.exception_handler(PoolTimeout)
+    @app.exception_handler(OperationalError)
+    async def database_busy(request: Request, exc: Exception) -> Response:
+        # Pool exhausted, "database is locked" past busy_timeout, or the server went away:
+        # transient, so 503 + Retry-After rather than a 500.
+        log.warning("database unavailable on %s %s: %s", request.method, request.url.path, exc)
+        return problem_response(503, "The database is busy or unreachable; retry shortly.",
+                                type_name="database-unavailable", headers={"Retry-After": "1"})
+
     @app.exception_handler(Exception)
     async def unexpected(request: Request, exc: Exception) -> Response:
         # A bug: log it with the traceback, never leak internals to the client.

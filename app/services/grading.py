@@ -18,6 +18,7 @@ from app.grading import Assignment, Submission, grade
 from app.services.runner import get_runner
 from app.services.simulations import IdempotencyMismatch, canonical_hash
 from app.store import repo
+from app.store.db import release, write_lock
 from app.store.models import GradeAttempt
 
 ENDPOINT_GRADE = "POST /api/v1/grade"
@@ -35,6 +36,13 @@ def _body(attempt: GradeAttempt) -> dict[str, Any]:
 
 
 def _replay(db: Session, scope: str, key: str, request_hash: str) -> GradeAttempt | None:
+    try:
+        return _find_replay(db, scope, key, request_hash)
+    finally:
+        release(db)
+
+
+def _find_replay(db: Session, scope: str, key: str, request_hash: str) -> GradeAttempt | None:
     row = repo.find_idempotency_key(db, scope, key)
     if row is None:
         return None
@@ -47,11 +55,12 @@ def _replay(db: Session, scope: str, key: str, request_hash: str) -> GradeAttemp
 def _store(db: Session, *, scope: str, key: str | None, request_hash: str,
            fields: dict[str, Any]) -> tuple[GradeAttempt, bool]:
     try:
-        attempt = repo.add_grade_attempt(db, **fields)
-        if key is not None:
-            repo.add_idempotency_key(db, scope=scope, key=key, endpoint=ENDPOINT_GRADE,
-                                     request_hash=request_hash, attempt_id=attempt.id)
-        db.commit()
+        with write_lock(db):
+            attempt = repo.add_grade_attempt(db, **fields)
+            if key is not None:
+                repo.add_idempotency_key(db, scope=scope, key=key, endpoint=ENDPOINT_GRADE,
+                                         request_hash=request_hash, attempt_id=attempt.id)
+            db.commit()
     except IntegrityError:
         db.rollback()
         if key is None:

@@ -22,12 +22,13 @@ from typing import Any
 
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
-from starlette.concurrency import run_in_threadpool
 
 from app.core.config import Settings, get_settings
-from app.services.runner import get_runner, request_key, simulate_cached
+from app.services.runner import CACHE, get_runner, request_key, simulate_cached
 from app.store import repo
+from app.store.db import release, run_read
 from app.store.models import Run
+from app.store.writer import get_writer
 
 ENDPOINT_SIMULATIONS = "POST /api/v1/simulations"
 MAX_PAGE = 100
@@ -116,33 +117,29 @@ def _run_body(run: Run, response: dict[str, Any] | None) -> dict[str, Any]:
     return body
 
 
-def _store(db: Session, *, owner_id: int, course_id: int | None, request: dict[str, Any],
-           response: dict[str, Any], idempotency_key: str | None, request_hash: str
-           ) -> tuple[Run, bool]:
-    try:
-        run = repo.add_run(db, owner_id=owner_id, course_id=course_id, request=request,
-                           metrics=response.get("metrics") or {},
-                           criteria=response.get("criteria") or [],
-                           warnings=response.get("warnings") or [],
-                           simcore_version=str(response.get("version", "")))
-        if idempotency_key is not None:
-            repo.add_idempotency_key(db, scope=f"owner:{owner_id}", key=idempotency_key,
-                                     endpoint=ENDPOINT_SIMULATIONS, request_hash=request_hash,
-                                     run_id=run.id)
-        db.commit()
-    except IntegrityError:
-        # Only the key's unique constraint can clash: a concurrent request with the same key won.
-        db.rollback()
-        if idempotency_key is None:
-            raise
-        existing = _replay(db, owner_id, idempotency_key, request_hash)
-        if existing is None:
-            raise
-        return existing, True
-    return run, False
+def _insert_run(db: Session, *, owner_id: int, course_id: int | None, request: dict[str, Any],
+                response: dict[str, Any], idempotency_key: str | None, request_hash: str) -> Run:
+    """Writer-thread half of a create (committed by the group writer)."""
+    run = repo.add_run(db, owner_id=owner_id, course_id=course_id, request=request,
+                       metrics=response.get("metrics") or {},
+                       criteria=response.get("criteria") or [],
+                       warnings=response.get("warnings") or [],
+                       simcore_version=str(response.get("version", "")))
+    if idempotency_key is not None:
+        repo.add_idempotency_key(db, scope=f"owner:{owner_id}", key=idempotency_key,
+                                 endpoint=ENDPOINT_SIMULATIONS, request_hash=request_hash,
+                                 run_id=run.id)
+    return run
 
 
 def _replay(db: Session, owner_id: int, key: str, request_hash: str) -> Run | None:
+    try:
+        return _find_replay(db, owner_id, key, request_hash)
+    finally:
+        release(db)
+
+
+def _find_replay(db: Session, owner_id: int, key: str, request_hash: str) -> Run | None:
     row = repo.find_idempotency_key(db, f"owner:{owner_id}", key)
     if row is None:
         return None
@@ -150,20 +147,6 @@ def _replay(db: Session, owner_id: int, key: str, request_hash: str) -> Run | No
         raise IdempotencyMismatch(
             "this Idempotency-Key was already used with a different request; use a new key")
     return repo.get_run(db, row.run_id) if row.run_id is not None else None
-
-
-def _simulate_and_store(db: Session, settings: Settings, *, owner_id: int,
-                        course_id: int | None, request: dict[str, Any], request_hash: str,
-                        idempotency_key: str | None) -> tuple[Run, dict[str, Any], bool]:
-    """Worker-thread half of a create: simulate, then commit (one thread hop in all)."""
-    response = simulate_cached(request, request_hash)
-    check_series_length(response, settings)
-    run, replayed = _store(db, owner_id=owner_id, course_id=course_id, request=request,
-                           response=response, idempotency_key=idempotency_key,
-                           request_hash=request_hash)
-    if replayed:
-        response = simulate_cached(run.request)
-    return run, response, replayed
 
 
 async def create_simulation_result(
@@ -174,16 +157,30 @@ async def create_simulation_result(
     request_hash = canonical_hash(request)
     runner = _runner(settings)
     if idempotency_key is not None:
-        first = await run_in_threadpool(_replay, db, owner_id, idempotency_key, request_hash)
+        first = await run_read(db, _replay, owner_id, idempotency_key, request_hash)
         if first is not None:
             regenerated = await runner.simulate(first.request)
             return CreatedRun(first.id, _run_body(first, regenerated), replayed=True)
     check_bounds(request, settings)
-    run, response, replayed = await runner.call(
-        functools.partial(_simulate_and_store, db, settings, owner_id=owner_id,
-                          course_id=course_id, request=request, request_hash=request_hash,
-                          idempotency_key=idempotency_key))
-    return CreatedRun(run.id, _run_body(run, response), replayed=replayed)
+    # A cache hit needs no worker thread at all.
+    response = CACHE.get(request_hash) or await runner.call(simulate_cached, request,
+                                                           request_hash)
+    check_series_length(response, settings)
+    writer = get_writer(str(settings.database_url))
+    try:
+        run = await writer.submit(functools.partial(
+            _insert_run, owner_id=owner_id, course_id=course_id, request=request,
+            response=response, idempotency_key=idempotency_key, request_hash=request_hash))
+    except IntegrityError:
+        # Only the key's unique constraint can clash: a concurrent request with the same key won.
+        if idempotency_key is None:
+            raise
+        existing = await run_read(db, _replay, owner_id, idempotency_key, request_hash)
+        if existing is None:
+            raise
+        regenerated = await runner.simulate(existing.request)
+        return CreatedRun(existing.id, _run_body(existing, regenerated), replayed=True)
+    return CreatedRun(run.id, _run_body(run, response), replayed=False)
 
 
 async def create_simulation(
@@ -197,6 +194,20 @@ async def create_simulation(
 
 
 MAX_RUN_ID = 2**31 - 1
+
+
+def _released(db: Session, fn: Any, *args: Any) -> Any:
+    try:
+        return fn(db, *args)
+    finally:
+        release(db)
+
+
+def _get_owner_run(db: Session, run_id: int, owner_id: int) -> Run | None:
+    try:
+        return repo.get_owner_run(db, run_id, owner_id)
+    finally:
+        release(db)
 
 
 def parse_run_id(run_id: int | str) -> int | None:
@@ -216,7 +227,7 @@ async def get_simulation(db: Session, run_id: int | str, owner_id: int, *,
     parsed = parse_run_id(run_id)
     if parsed is None:
         return None
-    run = await run_in_threadpool(repo.get_owner_run, db, parsed, owner_id)
+    run = await run_read(db, _get_owner_run, parsed, owner_id)
     if run is None:
         return None
     if not include_series:
@@ -266,7 +277,7 @@ async def list_simulations(db: Session, owner_id: int, limit: int = 20,
     """The owner's runs, newest first: ``{"items": [summary…], "next_cursor": str | None}``.
 
     Raises ValueError for a cursor this server did not issue."""
-    return await run_in_threadpool(_list_simulations, db, owner_id, limit, cursor)
+    return await run_read(db, _released, _list_simulations, owner_id, limit, cursor)
 
 
 def _list_simulations(db: Session, owner_id: int, limit: int, cursor: str | None
@@ -279,7 +290,7 @@ def _list_simulations(db: Session, owner_id: int, limit: int, cursor: str | None
 
 async def list_course_simulations(db: Session, course_id: int, limit: int = 20,
                                   cursor: str | None = None) -> dict[str, Any]:
-    return await run_in_threadpool(_list_course_simulations, db, course_id, limit, cursor)
+    return await run_read(db, _released, _list_course_simulations, course_id, limit, cursor)
 
 
 def _list_course_simulations(db: Session, course_id: int, limit: int, cursor: str | None

@@ -11,15 +11,20 @@ from __future__ import annotations
 import fcntl
 import threading
 import zlib
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any, TypeVar
 
 from sqlalchemy import Engine, create_engine, event, text
 from sqlalchemy.engine import make_url
 from sqlalchemy.orm import Session, sessionmaker
+from starlette.concurrency import run_in_threadpool
+
+T = TypeVar("T")
 
 SQLITE_BUSY_TIMEOUT_MS = 30_000
+POOL_TIMEOUT_S = 10
 MIGRATIONS_DIR = Path(__file__).with_name("migrations")
 # pg_advisory_lock key serialising migrations of processes that start at the same moment.
 MIGRATION_LOCK_KEY = zlib.crc32(b"shiplab-migrations")
@@ -54,14 +59,18 @@ def make_engine(url: str) -> Engine:
         engine = create_engine(
             url,
             connect_args={"check_same_thread": False, "timeout": SQLITE_BUSY_TIMEOUT_MS / 1000},
-            pool_size=8,
-            max_overflow=8,
+            # SQLite connections are cheap file handles; requests hold one only briefly (see
+            # release()), but a burst of concurrent requests must not queue on the pool.
+            pool_size=32,
+            max_overflow=64,
+            pool_timeout=POOL_TIMEOUT_S,
         )
         event.listen(engine, "connect", _sqlite_pragmas)
         # pysqlite opens a transaction only before the first write, so reads never hold a snapshot
         # that a later write would have to upgrade; writers wait on busy_timeout.
         return engine
-    return create_engine(url, pool_size=10, max_overflow=20, pool_pre_ping=True)
+    return create_engine(url, pool_size=10, max_overflow=20, pool_timeout=POOL_TIMEOUT_S,
+                         pool_pre_ping=True)
 
 
 def get_engine(url: str) -> Engine:
@@ -91,6 +100,50 @@ def session_scope(url: str) -> Iterator[Session]:
         raise
     finally:
         session.close()
+
+
+_write_locks: dict[str, threading.Lock] = {}
+
+
+@contextmanager
+def write_lock(session: Session) -> Iterator[None]:
+    """Serialise this process's SQLite write transactions on a mutex.
+
+    SQLite has one writer at a time; threads that collide otherwise wait in SQLite's busy
+    handler, which sleeps in steps of up to 100 ms, so a burst of concurrent writes turns into
+    long stalls. A mutex hands the write lock over at once. Other processes (CLI, more workers)
+    still coordinate through busy_timeout. PostgreSQL needs nothing: no-op there.
+    """
+    bind = session.get_bind()
+    if bind.dialect.name != "sqlite":
+        yield
+        return
+    key = str(bind.url)
+    with _lock:
+        lock = _write_locks.setdefault(key, threading.Lock())
+    with lock:
+        try:
+            yield
+        except BaseException:
+            session.rollback()  # end the SQLite write transaction before handing the lock on
+            raise
+
+
+async def run_read(session: Session, fn: Callable[..., T], *args: Any) -> T:
+    """Run a short read. On SQLite it runs inline: a keyed SELECT takes tens of microseconds,
+    WAL readers never wait for writers, and a worker-thread hop (plus the GIL hand-back) would
+    cost far more. On PostgreSQL (a network round trip) it runs in a worker thread."""
+    if session.get_bind().dialect.name == "sqlite":
+        return fn(session, *args)
+    return await run_in_threadpool(fn, session, *args)
+
+
+def release(session: Session) -> None:
+    """End the session's (read) transaction so its connection goes back to the pool at once,
+    instead of being held while the request waits for a simulation. Loaded objects stay usable
+    (sessions are made with expire_on_commit=False)."""
+    if session.in_transaction():
+        session.commit()
 
 
 def dispose_all() -> None:

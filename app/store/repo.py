@@ -10,7 +10,7 @@ from __future__ import annotations
 import hashlib
 import secrets
 from collections.abc import Callable, Sequence
-from datetime import datetime
+from datetime import timedelta
 from typing import Any, TypeVar
 
 from sqlalchemy import func, select
@@ -18,6 +18,7 @@ from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
 from app.store.base import utcnow
+from app.store.db import write_lock
 from app.store.models import ApiToken, Course, GradeAttempt, IdempotencyKey, Owner, Run
 
 T = TypeVar("T")
@@ -35,9 +36,10 @@ def _get_or_create(db: Session, find: Callable[[], T | None], make: Callable[[],
     if found is not None:
         return found
     row = make()
-    db.add(row)
     try:
-        db.commit()
+        with write_lock(db):
+            db.add(row)
+            db.commit()
     except IntegrityError:
         db.rollback()
         found = find()
@@ -54,10 +56,15 @@ def get_owner(db: Session, owner_id: int) -> Owner | None:
     return db.get(Owner, owner_id)
 
 
+def new_guest_key() -> str:
+    return secrets.token_urlsafe(24)
+
+
 def create_guest_owner(db: Session) -> Owner:
-    owner = Owner(kind="guest", guest_key=secrets.token_urlsafe(24))
-    db.add(owner)
-    db.commit()
+    owner = Owner(kind="guest", guest_key=new_guest_key())
+    with write_lock(db):
+        db.add(owner)
+        db.commit()
     return owner
 
 
@@ -134,7 +141,8 @@ def get_or_create_lti_owner(
         course.title = context_title
         changed = True
     if changed:
-        db.commit()
+        with write_lock(db):
+            db.commit()
     return owner, course
 
 
@@ -259,8 +267,20 @@ def revoke_api_token(db: Session, prefix_or_id: str) -> ApiToken | None:
     return token
 
 
-def touch_token(db: Session, token: ApiToken, when: datetime | None = None) -> None:
-    token.last_used_at = when or utcnow()
+TOKEN_TOUCH_INTERVAL = timedelta(minutes=1)
+
+
+def touch_token(db: Session, token: ApiToken) -> None:
+    """Record use, at most once a minute per token (a write on every call would serialise all
+    autograder requests on the database's write lock)."""
+    now = utcnow()
+    last = token.last_used_at
+    if last is not None and last.tzinfo is None:
+        last = last.replace(tzinfo=now.tzinfo)
+    if last is None or now - last >= TOKEN_TOUCH_INTERVAL:
+        with write_lock(db):
+            token.last_used_at = now
+            db.commit()
 
 
 # ---- idempotency keys ---------------------------------------------------------------------
