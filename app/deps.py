@@ -69,7 +69,7 @@ def lookup_owner(db: Session, candidates: tuple[int | None, int | None]) -> Owne
     try:
         for owner_id in candidates:
             if owner_id is not None:
-                owner = repo.get_owner(db, owner_id)
+                owner = repo.get_owner_cached(db, owner_id)
                 if owner is not None:
                     return owner
         return None

@@ -10,6 +10,8 @@ take turns, see ``app.store.db.migrate``), so every handler can rely on the tabl
 
 from __future__ import annotations
 
+import sys
+
 from fastapi import FastAPI
 from starlette.middleware.sessions import SessionMiddleware
 
@@ -32,8 +34,15 @@ ShipLab: the linear sway-yaw manoeuvring model of the paper, as a JSON API.
 """
 
 
+# Worker threads (simulations, the group-commit writer) hand the GIL back to the event loop
+# after each C call; the default 5 ms switch interval makes every such hand-over a 5 ms stall
+# under load. 0.5 ms keeps latency low at a small cost in switching.
+GIL_SWITCH_INTERVAL_S = 0.0005
+
+
 def create_app(settings: Settings | None = None) -> FastAPI:
     settings = settings or get_settings()
+    sys.setswitchinterval(GIL_SWITCH_INTERVAL_S)
     migrate(str(settings.database_url))
     app = FastAPI(title="ShipLab", version="1", description=DESCRIPTION,
                   openapi_url="/openapi.json", docs_url="/docs", redoc_url="/redoc")

@@ -9,6 +9,9 @@ from __future__ import annotations
 
 import hashlib
 import secrets
+import threading
+import time
+from collections import OrderedDict
 from collections.abc import Callable, Sequence
 from datetime import timedelta
 from typing import Any, TypeVar
@@ -54,6 +57,53 @@ def _get_or_create(db: Session, find: Callable[[], T | None], make: Callable[[],
 
 def get_owner(db: Session, owner_id: int) -> Owner | None:
     return db.get(Owner, owner_id)
+
+
+class _OwnerCache:
+    """Recently seen owners by id (detached, read-only snapshots), kept ``TTL_S`` seconds.
+
+    Every request resolves its owner from the signed session cookie; reading the row each time
+    is the largest database cost of a POST. Owners are never deleted and their identity never
+    changes; names/roles updated by an LTI launch invalidate the entry here, and other worker
+    processes see the change within ``TTL_S``.
+    """
+
+    TTL_S = 10.0
+    SIZE = 10_000
+
+    def __init__(self) -> None:
+        self._items: OrderedDict[int, tuple[float, Owner]] = OrderedDict()
+        self._lock = threading.Lock()
+
+    def get(self, owner_id: int) -> Owner | None:
+        with self._lock:
+            item = self._items.get(owner_id)
+            if item is None or time.monotonic() - item[0] > self.TTL_S:
+                return None
+            return item[1]
+
+    def put(self, owner: Owner) -> None:
+        with self._lock:
+            self._items[owner.id] = (time.monotonic(), owner)
+            self._items.move_to_end(owner.id)
+            while len(self._items) > self.SIZE:
+                self._items.popitem(last=False)
+
+    def forget(self, owner_id: int) -> None:
+        with self._lock:
+            self._items.pop(owner_id, None)
+
+
+OWNER_CACHE = _OwnerCache()
+
+
+def get_owner_cached(db: Session, owner_id: int) -> Owner | None:
+    owner = OWNER_CACHE.get(owner_id)
+    if owner is None:
+        owner = db.get(Owner, owner_id)
+        if owner is not None:
+            OWNER_CACHE.put(owner)
+    return owner
 
 
 def new_guest_key() -> str:
@@ -143,6 +193,7 @@ def get_or_create_lti_owner(
     if changed:
         with write_lock(db):
             db.commit()
+        OWNER_CACHE.forget(owner.id)
     return owner, course
 
 
