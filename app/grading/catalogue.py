@@ -27,8 +27,9 @@ _CATALOGUE: dict[str, dict[str, Any]] = {
     "zigzag-10-10-imo": {
         "title": "10/10 zig-zag of the paper's ship at 25 kn",
         "description": (
-            "Run the IMO 10°/10° zig-zag test and report the first and second overshoot angles "
-            "(degrees, within ±0.5°)."),
+            "Run the IMO 10°/10° zig-zag test, report the first and second overshoot angles "
+            "(degrees, within ±0.5°) and say whether the ship meets the IMO limit on the first "
+            "overshoot (answer first_overshoot: true or false)."),
         "request": {
             "ship": {"preset": "paper-table1"},
             "manoeuvre": {"kind": "zigzag", "speed_kn": 25, "rudder_deg": 10, "heading_deg": 10},
@@ -39,6 +40,8 @@ _CATALOGUE: dict[str, dict[str, Any]] = {
              "label": "first overshoot"},
             {"metric": "second_overshoot_deg", "abs_tol": 0.5, "points": 1,
              "label": "second overshoot"},
+            {"criterion": "first_overshoot", "points": 1,
+             "label": "meets the IMO first-overshoot limit"},
         ],
     },
     "rudder-area-design-td4l": {

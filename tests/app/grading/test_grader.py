@@ -86,3 +86,17 @@ def test_assignment_must_ask_something() -> None:
     with pytest.raises(ValueError):
         Assignment.model_validate({"request": {"ship": {"preset": "paper-table1"},
                                                "manoeuvre": {"kind": "turning_circle"}}})
+
+
+def test_zigzag_overshoots_and_imo_criterion() -> None:
+    assignment = get_assignment("zigzag-10-10-imo")
+    response = simcore.simulate(assignment.request.to_simcore())
+    metrics = response["metrics"]
+    meets = next(c["passed"] for c in response["criteria"] if c["name"] == "first_overshoot")
+    answers = {"first_overshoot_deg": metrics["first_overshoot_deg"] + 0.4,  # inside ±0.5°
+               "second_overshoot_deg": metrics["second_overshoot_deg"] - 0.6,  # outside
+               "first_overshoot": meets}
+    result = grade(assignment, Submission(answers=answers))
+    assert [t.points for t in result.tests] == [1, 0, 1]
+    assert result.score == pytest.approx(2 / 3)
+    assert "too low" in result.tests[1].message
