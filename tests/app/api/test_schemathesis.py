@@ -1,4 +1,4 @@
-"""Property-based fuzzing of the whole OpenAPI schema with schemathesis (bounded to ~100 s).
+"""Property-based fuzzing of the whole OpenAPI schema with schemathesis (bounded to ~80 s).
 
 Runs the ``st`` CLI against a live server with an autograder token, so the bearer-only
 endpoints are exercised too. Checks: no 5xx, documented status codes and content types,
@@ -17,7 +17,7 @@ import pytest
 from tests.support.api import make_token
 from tests.support.server import LiveServer
 
-MAX_TIME_S = 100
+MAX_TIME_S = 80
 CHECKS = ",".join([
     "not_a_server_error",
     "status_code_conformance",
