@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import pytest
-import simcore
 
+import simcore
 from app.grading import Assignment, Submission, get_assignment, grade, list_assignments
 
 REQUIRED = {"paper-turning-circle", "zigzag-10-10-imo", "rudder-area-design-td4l"}

@@ -1,0 +1,97 @@
+"""The simulation service on a real SQLite file: stored size per run, bounds, the runner."""
+
+from __future__ import annotations
+
+import asyncio
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+from sqlalchemy import text
+from sqlalchemy.orm import Session
+
+from app.core.config import Settings
+from app.services import simulations as service
+from app.services.runner import Overloaded, SimRunner
+from app.store import repo
+from app.store.db import dispose_all, get_session_factory, migrate
+
+REQUESTS = [
+    {"ship": {"preset": "paper-table1"},
+     "manoeuvre": {"kind": "turning_circle", "speed_kn": 25, "rudder_deg": -35}},
+    {"ship": {"preset": "paper-table1"},
+     "manoeuvre": {"kind": "zigzag", "speed_kn": 25, "rudder_deg": 10, "heading_deg": 10}},
+    {"ship": {"preset": "paper-table1", "rudder_area_m2": 9.0},
+     "manoeuvre": {"kind": "turning_circle", "speed_kn": 12, "rudder_deg": 20}},
+]
+
+
+@pytest.fixture
+def env(tmp_path: Path) -> Iterator[tuple[Session, Settings]]:
+    settings = Settings(env="test", data_dir=tmp_path)
+    migrate(str(settings.database_url))
+    db = get_session_factory(str(settings.database_url))()
+    try:
+        yield db, settings
+    finally:
+        db.close()
+        dispose_all()
+
+
+def test_a_stored_run_is_at_most_2_kb(env: tuple[Session, Settings]) -> None:
+    db, settings = env
+    owner = repo.create_guest_owner(db)
+
+    async def create_all() -> list[service.CreatedRun]:
+        return [await service.create_simulation_result(db, owner_id=owner.id, request=r,
+                                                       settings=settings) for r in REQUESTS]
+
+    created = asyncio.run(create_all())
+    sizes = db.execute(text(
+        "SELECT id, LENGTH(request) + LENGTH(metrics) + LENGTH(criteria) + LENGTH(warnings) "
+        "+ LENGTH(simcore_version) FROM runs ORDER BY id")).all()
+    assert [row[0] for row in sizes] == [c.run_id for c in created]
+    assert all(size <= 2048 for _, size in sizes), sizes
+    # The series are not stored, yet a read gives them back identical (regenerated).
+    again = asyncio.run(service.get_simulation(db, created[1].run_id, owner.id))
+    assert again is not None and again["series"] == created[1].body["series"]
+    assert len(again["series"]["t_s"]) > 50
+
+
+def test_bounds_refuse_long_runs_and_dense_series(env: tuple[Session, Settings]) -> None:
+    _, settings = env
+    long_run = {**REQUESTS[0], "manoeuvre": {**REQUESTS[0]["manoeuvre"], "duration_s": 9000}}
+    with pytest.raises(service.RequestTooLarge) as info:
+        service.check_bounds(long_run, settings)
+    assert info.value.errors[0]["loc"] == ["manoeuvre", "duration_s"]
+    dense = {**REQUESTS[0], "manoeuvre": {**REQUESTS[0]["manoeuvre"], "duration_s": 100},
+             "output": {"series_dt_s": 0.001}}
+    with pytest.raises(service.RequestTooLarge):
+        service.check_bounds(dense, settings)
+
+
+def test_cursor_round_trip_and_garbage() -> None:
+    assert service.decode_cursor(service.encode_cursor(1234)) == 1234
+    assert service.decode_cursor(None) is None
+    for bad in ("zzz", "eDEyMw", "!!", "r" * 40):  # eDEyMw = base64("x123")
+        with pytest.raises(ValueError):
+            service.decode_cursor(bad)
+
+
+def test_runner_refuses_beyond_its_queue_and_times_out() -> None:
+    runner = SimRunner(workers=1, queue_limit=1, timeout_s=5.0)
+
+    async def three_at_once() -> list[object]:
+        return await asyncio.gather(*[runner.call(time.sleep, 0.3) for _ in range(3)],
+                                    return_exceptions=True)
+
+    outcomes = asyncio.run(three_at_once())
+    assert sum(isinstance(o, Overloaded) for o in outcomes) == 1
+    assert sum(o is None for o in outcomes) == 2
+
+    slow = SimRunner(workers=1, queue_limit=1, timeout_s=0.05)
+    with pytest.raises(Overloaded, match="longer than"):
+        asyncio.run(slow.call(time.sleep, 0.5))
+    runner.shutdown()
+    slow.shutdown()
