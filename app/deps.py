@@ -5,25 +5,30 @@
 2. ``request.session["owner_id"]`` (signed Starlette session cookie);
 3. otherwise a new guest owner is created and remembered in the session.
 ``OptionalOwner`` does 1-2 only (read endpoints must not create guests for every anonymous GET).
+
+The dependencies are ``async``: a session object is created without I/O, and the owner lookup
+runs in one worker-thread hop (each sync dependency would cost its own hop).
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import AsyncIterator
 from typing import Annotated
 
 from fastapi import Depends, Request
 from sqlalchemy.orm import Session
+from starlette.concurrency import run_in_threadpool
 
 from app.core.config import Settings, get_settings
 from app.store import repo
-from app.store.db import get_session_factory
+from app.store.db import get_session_factory, release, run_read
 from app.store.models import Owner
+from app.store.writer import get_writer
 
 SESSION_OWNER_KEY = "owner_id"
 
 
-def get_app_settings(request: Request) -> Settings:
+async def get_app_settings(request: Request) -> Settings:
     settings = getattr(request.app.state, "settings", None)
     return settings if isinstance(settings, Settings) else get_settings()
 
@@ -31,12 +36,15 @@ def get_app_settings(request: Request) -> Settings:
 SettingsDep = Annotated[Settings, Depends(get_app_settings)]
 
 
-def get_db(settings: SettingsDep) -> Iterator[Session]:
+async def get_db(settings: SettingsDep) -> AsyncIterator[Session]:
     session = get_session_factory(str(settings.database_url))()
     try:
         yield session
     finally:
-        session.close()
+        if session.in_transaction():
+            await run_in_threadpool(session.close)
+        else:
+            session.close()
 
 
 DbSession = Annotated[Session, Depends(get_db)]
@@ -47,34 +55,72 @@ def _session(request: Request) -> dict[str, object] | None:
     return request.scope.get("session")
 
 
-def find_current_owner(request: Request, db: Session) -> Owner | None:
+def owner_ids_of(request: Request) -> tuple[int | None, int | None]:
+    """(owner id set by a middleware, owner id in the session cookie), without I/O."""
     state_owner = getattr(request.state, "owner_id", None)
-    if state_owner is not None:
-        owner = repo.get_owner(db, int(state_owner))
-        if owner is not None:
-            return owner
     session = _session(request)
-    if session is not None:
-        raw = session.get(SESSION_OWNER_KEY)
-        if isinstance(raw, int) or (isinstance(raw, str) and raw.isdigit()):
-            owner = repo.get_owner(db, int(raw))
-            if owner is not None:
-                return owner
-    return None
+    raw = session.get(SESSION_OWNER_KEY) if session is not None else None
+    from_session = int(raw) if isinstance(raw, int) or (isinstance(raw, str) and raw.isdigit()) \
+        else None
+    return (int(state_owner) if state_owner is not None else None), from_session
 
 
-def get_optional_owner(request: Request, db: DbSession) -> Owner | None:
-    return find_current_owner(request, db)
+def lookup_owner(db: Session, candidates: tuple[int | None, int | None]) -> Owner | None:
+    try:
+        for owner_id in candidates:
+            if owner_id is not None:
+                owner = repo.get_owner_cached(db, owner_id)
+                if owner is not None:
+                    return owner
+        return None
+    finally:
+        release(db)
 
 
-def get_current_owner(request: Request, db: DbSession) -> Owner:
-    owner = find_current_owner(request, db)
-    if owner is not None:
-        return owner
-    owner = repo.create_guest_owner(db)
+def remember_owner(request: Request, owner: Owner) -> None:
     session = _session(request)
-    if session is not None:
+    if session is not None and session.get(SESSION_OWNER_KEY) != owner.id:
         session[SESSION_OWNER_KEY] = owner.id
+
+
+def find_current_owner(request: Request, db: Session) -> Owner | None:
+    """Sync form (call from a worker thread): steps 1-2."""
+    return lookup_owner(db, owner_ids_of(request))
+
+
+def lookup_or_create_owner(db: Session, candidates: tuple[int | None, int | None]) -> Owner:
+    """Sync form (call from a worker thread): steps 1-3, without touching the cookie."""
+    return lookup_owner(db, candidates) or repo.create_guest_owner(db)
+
+
+def _new_guest(db: Session) -> Owner:
+    owner = Owner(kind="guest", guest_key=repo.new_guest_key())
+    db.add(owner)
+    db.flush()
+    return owner
+
+
+async def resolve_owner(request: Request, db: Session, *, create: bool) -> Owner | None:
+    """Steps 1-3 (3 only with ``create``); a new guest is committed by the group writer."""
+    candidates = owner_ids_of(request)
+    owner = None
+    if candidates != (None, None):
+        owner = await run_read(db, lookup_owner, candidates)
+    if owner is None and create:
+        url = str(db.get_bind().url.render_as_string(hide_password=False))
+        owner = await get_writer(url).submit(_new_guest)
+    if owner is not None:
+        remember_owner(request, owner)
+    return owner
+
+
+async def get_optional_owner(request: Request, db: DbSession) -> Owner | None:
+    return await resolve_owner(request, db, create=False)
+
+
+async def get_current_owner(request: Request, db: DbSession) -> Owner:
+    owner = await resolve_owner(request, db, create=True)
+    assert owner is not None
     return owner
 
 

@@ -15,20 +15,20 @@ from __future__ import annotations
 
 import base64
 import binascii
-import hashlib
-import json
+import functools
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from typing import Any
 
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
-from starlette.concurrency import run_in_threadpool
 
 from app.core.config import Settings, get_settings
-from app.services.runner import get_runner
+from app.services.runner import CACHE, get_runner, request_key, simulate_cached
 from app.store import repo
+from app.store.db import release, run_read
 from app.store.models import Run
+from app.store.writer import get_writer
 
 ENDPOINT_SIMULATIONS = "POST /api/v1/simulations"
 MAX_PAGE = 100
@@ -54,8 +54,7 @@ class CreatedRun:
 
 
 def canonical_hash(payload: Any) -> str:
-    text = json.dumps(payload, sort_keys=True, separators=(",", ":"), allow_nan=False)
-    return hashlib.sha256(text.encode()).hexdigest()
+    return request_key(payload)
 
 
 def check_bounds(request: dict[str, Any], settings: Settings) -> None:
@@ -118,33 +117,29 @@ def _run_body(run: Run, response: dict[str, Any] | None) -> dict[str, Any]:
     return body
 
 
-def _store(db: Session, *, owner_id: int, course_id: int | None, request: dict[str, Any],
-           response: dict[str, Any], idempotency_key: str | None, request_hash: str
-           ) -> tuple[Run, bool]:
-    try:
-        run = repo.add_run(db, owner_id=owner_id, course_id=course_id, request=request,
-                           metrics=response.get("metrics") or {},
-                           criteria=response.get("criteria") or [],
-                           warnings=response.get("warnings") or [],
-                           simcore_version=str(response.get("version", "")))
-        if idempotency_key is not None:
-            repo.add_idempotency_key(db, scope=f"owner:{owner_id}", key=idempotency_key,
-                                     endpoint=ENDPOINT_SIMULATIONS, request_hash=request_hash,
-                                     run_id=run.id)
-        db.commit()
-    except IntegrityError:
-        # Only the key's unique constraint can clash: a concurrent request with the same key won.
-        db.rollback()
-        if idempotency_key is None:
-            raise
-        existing = _replay(db, owner_id, idempotency_key, request_hash)
-        if existing is None:
-            raise
-        return existing, True
-    return run, False
+def _insert_run(db: Session, *, owner_id: int, course_id: int | None, request: dict[str, Any],
+                response: dict[str, Any], idempotency_key: str | None, request_hash: str) -> Run:
+    """Writer-thread half of a create (committed by the group writer)."""
+    run = repo.add_run(db, owner_id=owner_id, course_id=course_id, request=request,
+                       metrics=response.get("metrics") or {},
+                       criteria=response.get("criteria") or [],
+                       warnings=response.get("warnings") or [],
+                       simcore_version=str(response.get("version", "")))
+    if idempotency_key is not None:
+        repo.add_idempotency_key(db, scope=f"owner:{owner_id}", key=idempotency_key,
+                                 endpoint=ENDPOINT_SIMULATIONS, request_hash=request_hash,
+                                 run_id=run.id)
+    return run
 
 
 def _replay(db: Session, owner_id: int, key: str, request_hash: str) -> Run | None:
+    try:
+        return _find_replay(db, owner_id, key, request_hash)
+    finally:
+        release(db)
+
+
+def _find_replay(db: Session, owner_id: int, key: str, request_hash: str) -> Run | None:
     row = repo.find_idempotency_key(db, f"owner:{owner_id}", key)
     if row is None:
         return None
@@ -160,20 +155,32 @@ async def create_simulation_result(
 ) -> CreatedRun:
     settings = settings or get_settings()
     request_hash = canonical_hash(request)
+    runner = _runner(settings)
     if idempotency_key is not None:
-        first = await run_in_threadpool(_replay, db, owner_id, idempotency_key, request_hash)
+        first = await run_read(db, _replay, owner_id, idempotency_key, request_hash)
         if first is not None:
-            regenerated = await _runner(settings).simulate(first.request)
+            regenerated = await runner.simulate(first.request)
             return CreatedRun(first.id, _run_body(first, regenerated), replayed=True)
     check_bounds(request, settings)
-    response = await _runner(settings).simulate(request)
+    # A cache hit needs no worker thread at all.
+    response = CACHE.get(request_hash) or await runner.call(simulate_cached, request,
+                                                           request_hash)
     check_series_length(response, settings)
-    run, replayed = await run_in_threadpool(
-        _store, db, owner_id=owner_id, course_id=course_id, request=request, response=response,
-        idempotency_key=idempotency_key, request_hash=request_hash)
-    if replayed:
-        response = await _runner(settings).simulate(run.request)
-    return CreatedRun(run.id, _run_body(run, response), replayed=replayed)
+    writer = get_writer(str(settings.database_url))
+    try:
+        run = await writer.submit(functools.partial(
+            _insert_run, owner_id=owner_id, course_id=course_id, request=request,
+            response=response, idempotency_key=idempotency_key, request_hash=request_hash))
+    except IntegrityError:
+        # Only the key's unique constraint can clash: a concurrent request with the same key won.
+        if idempotency_key is None:
+            raise
+        existing = await run_read(db, _replay, owner_id, idempotency_key, request_hash)
+        if existing is None:
+            raise
+        regenerated = await runner.simulate(existing.request)
+        return CreatedRun(existing.id, _run_body(existing, regenerated), replayed=True)
+    return CreatedRun(run.id, _run_body(run, response), replayed=False)
 
 
 async def create_simulation(
@@ -186,10 +193,41 @@ async def create_simulation(
     return created.body
 
 
-async def get_simulation(db: Session, run_id: int, owner_id: int, *,
+MAX_RUN_ID = 2**31 - 1
+
+
+def _released(db: Session, fn: Any, *args: Any) -> Any:
+    try:
+        return fn(db, *args)
+    finally:
+        release(db)
+
+
+def _get_owner_run(db: Session, run_id: int, owner_id: int) -> Run | None:
+    try:
+        return repo.get_owner_run(db, run_id, owner_id)
+    finally:
+        release(db)
+
+
+def parse_run_id(run_id: int | str) -> int | None:
+    """A run id from a URL (pages pass strings); None for anything that cannot be one."""
+    if isinstance(run_id, bool):
+        return None
+    if isinstance(run_id, str):
+        if not run_id.isdigit() or len(run_id) > 10:
+            return None
+        run_id = int(run_id)
+    return run_id if 1 <= run_id <= MAX_RUN_ID else None
+
+
+async def get_simulation(db: Session, run_id: int | str, owner_id: int, *,
                          include_series: bool = True) -> dict[str, Any] | None:
     """The owner's run (None if absent or someone else's), series regenerated on demand."""
-    run = await run_in_threadpool(repo.get_owner_run, db, run_id, owner_id)
+    parsed = parse_run_id(run_id)
+    if parsed is None:
+        return None
+    run = await run_read(db, _get_owner_run, parsed, owner_id)
     if run is None:
         return None
     if not include_series:
@@ -234,17 +272,29 @@ def _page(runs: list[Run], limit: int) -> tuple[list[Run], str | None]:
     return runs, None
 
 
-def list_simulations(db: Session, owner_id: int, limit: int = 20, cursor: str | None = None
-                     ) -> dict[str, Any]:
-    """The owner's runs, newest first: ``{"items": [summary…], "next_cursor": str | None}``."""
+async def list_simulations(db: Session, owner_id: int, limit: int = 20,
+                           cursor: str | None = None) -> dict[str, Any]:
+    """The owner's runs, newest first: ``{"items": [summary…], "next_cursor": str | None}``.
+
+    Raises ValueError for a cursor this server did not issue."""
+    return await run_read(db, _released, _list_simulations, owner_id, limit, cursor)
+
+
+def _list_simulations(db: Session, owner_id: int, limit: int, cursor: str | None
+                      ) -> dict[str, Any]:
     limit = max(1, min(limit, MAX_PAGE))
     runs = repo.list_owner_runs(db, owner_id, limit=limit + 1, before_id=decode_cursor(cursor))
     page, next_cursor = _page(runs, limit)
     return {"items": [run_summary(r) for r in page], "next_cursor": next_cursor}
 
 
-def list_course_simulations(db: Session, course_id: int, limit: int = 20,
-                            cursor: str | None = None) -> dict[str, Any]:
+async def list_course_simulations(db: Session, course_id: int, limit: int = 20,
+                                  cursor: str | None = None) -> dict[str, Any]:
+    return await run_read(db, _released, _list_course_simulations, course_id, limit, cursor)
+
+
+def _list_course_simulations(db: Session, course_id: int, limit: int, cursor: str | None
+                             ) -> dict[str, Any]:
     limit = max(1, min(limit, MAX_PAGE))
     runs = repo.list_course_runs(db, course_id, limit=limit + 1, before_id=decode_cursor(cursor))
     page, next_cursor = _page(runs, limit)
