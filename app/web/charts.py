@@ -15,7 +15,7 @@ from app.web.i18n import gettext as _
 
 SERIES_ORDER = ("t_s", "x_m", "y_m", "psi_deg", "r_deg_s", "v_m_s", "rudder_deg")
 HEADING_EVENTS_DEG = (90.0, 180.0, 360.0)
-OUTLINE_COUNT = 8
+OUTLINE_COUNT = 6
 
 
 def series_keys(series: Mapping[str, Sequence[float]]) -> list[str]:
@@ -25,7 +25,9 @@ def series_keys(series: Mapping[str, Sequence[float]]) -> list[str]:
     return keys
 
 
-def _interpolate(series: Mapping[str, Sequence[float]], i: int, fraction: float) -> dict[str, float]:
+def _interpolate(
+    series: Mapping[str, Sequence[float]], i: int, fraction: float
+) -> dict[str, float]:
     out: dict[str, float] = {}
     for key in ("t_s", "x_m", "y_m", "psi_deg"):
         values = series.get(key)
@@ -103,7 +105,9 @@ def _fmt(value: float) -> str:
     return f"{value:.1f}"
 
 
-def build_chart_data(run: Mapping[str, Any], fixed_step: Mapping[str, Any] | None = None) -> dict[str, Any]:
+def build_chart_data(
+    run: Mapping[str, Any], fixed_step: Mapping[str, Any] | None = None
+) -> dict[str, Any]:
     """Everything the results page draws, from a run as ``get_simulation`` returns it."""
     request = run.get("request") or {}
     manoeuvre = request.get("manoeuvre") or {}

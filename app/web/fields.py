@@ -28,6 +28,7 @@ class FieldSpec:
     choices: tuple[tuple[str, str], ...] = ()
     limit: Any = None
     extra_help: str = ""
+    own_help: str = ""  # replaces simcore's text where that speaks of the JSON API ("null …")
 
     @property
     def html_id(self) -> str:
@@ -61,7 +62,8 @@ class FieldSpec:
 
     @property
     def help(self) -> str:
-        parts = [str(getattr(self.limit, "help", "") or ""), self.extra_help]
+        base = self.own_help or str(getattr(self.limit, "help", "") or "")
+        parts = [base, self.extra_help]
         return " ".join(p for p in parts if p)
 
 
@@ -141,10 +143,14 @@ def form_groups() -> list[FieldGroup]:
         _spec("manoeuvre.heading_deg", _("Heading change ψ for the rudder reversal"),
               only_for=("zigzag", "initial_turning")),
         _spec("manoeuvre.rudder_angles_deg", _("Rudder angles of the spiral"), kind="list",
-              only_for=("spiral",), extra_help=_("Comma-separated list, e.g. 20, 10, 5, 0, -5, -10, -20.")),
+              only_for=("spiral",),
+              extra_help=_("Comma-separated list, e.g. 20, 10, 5, 0, -5, -10, -20.")),
         _spec("manoeuvre.rudder_rate_deg_s", _("Rudder rate"), optional=True, null_when_blank=True,
+              own_help=_("How fast the steering gear moves the rudder (IMO trials assume about "
+                         "2.3 °/s)."),
               blank_means=_("Leave blank for a step rudder.")),
         _spec("manoeuvre.duration_s", _("Duration"), optional=True, null_when_blank=True,
+              own_help=_("Simulated time after the rudder order."),
               blank_means=_("Leave blank to run until the manoeuvre is complete.")),
         _spec("model", _("Model"), kind="select", choices=model_choices()),
     ])

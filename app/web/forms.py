@@ -16,7 +16,6 @@ from app.web.fields import DERIVATIVE_NAMES, FieldSpec, all_fields
 from app.web.i18n import gettext as _
 
 
-
 def preset_manoeuvre(preset_name: str) -> dict[str, Any]:
     """The manoeuvre that goes with a preset when the paper printed one (25 kn, −35° rudder)."""
     from simcore import presets

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Annotated, Any
 
 from fastapi import APIRouter, Query, Request
 from fastapi.encoders import jsonable_encoder
@@ -53,15 +53,17 @@ async def history(request: Request, db: DbSession, owner: CurrentOwner) -> HTMLR
             # The listing is a summary; the stored request (no series) tells the runs apart.
             full = await simulations.get_simulation(db, run["id"], owner.id, include_series=False)
             run = {**run, "request": (full or {}).get("request") or {}}
-        rows.append({"run": run, "setup": describe_request(run["request"]), "headline": headline(run)})
+        setup = describe_request(run["request"])
+        rows.append({"run": run, "setup": setup, "headline": headline(run)})
     return render(request, "runs.html", {"nav": "runs", "rows": rows, "max_overlay": MAX_OVERLAY})
 
 
 @router.get("/runs/overlay", response_class=HTMLResponse)
 async def overlay(
-    request: Request, db: DbSession, owner: CurrentOwner, run: list[str] = Query(default=[])
+    request: Request, db: DbSession, owner: CurrentOwner,
+    run: Annotated[list[str] | None, Query()] = None,
 ) -> HTMLResponse:
-    ids = list(dict.fromkeys(run))[:MAX_OVERLAY]
+    ids = list(dict.fromkeys(run or []))[:MAX_OVERLAY]
     if len(ids) < 1:
         return render(request, "error.html", {
             "title": _("Nothing to compare"),
@@ -88,5 +90,6 @@ async def overlay(
                        "metrics": metric_rows(item.get("metrics") or {})})
     data = {"runs": traces, "labels": chart_labels()}
     return render(request, "overlay.html", {
-        "nav": "runs", "tables": tables, "labels": column_labels(), "chart_json": json_for_script(jsonable_encoder(data)),
+        "nav": "runs", "tables": tables, "labels": column_labels(),
+        "chart_json": json_for_script(jsonable_encoder(data)),
     })

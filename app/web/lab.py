@@ -8,11 +8,10 @@ from __future__ import annotations
 
 from typing import Any
 
-import simcore
 from fastapi import APIRouter, Request
 from fastapi.responses import HTMLResponse, RedirectResponse
-from simcore import presets as simcore_presets
 
+import simcore
 from app.deps import CurrentOwner, DbSession
 from app.services import simulations
 from app.services.runner import Overloaded, SimulationFailed
@@ -21,6 +20,7 @@ from app.web.fields import all_fields, form_groups
 from app.web.i18n import gettext as _
 from app.web.results import load_run
 from app.web.templating import page_url, render
+from simcore import presets as simcore_presets
 
 router = APIRouter(include_in_schema=False)
 
@@ -30,7 +30,7 @@ def _presets() -> list[dict[str, Any]]:
 
 
 def _estimates(state: forms.FormState) -> tuple[dict[str, float], str]:
-    """Estimated derivatives for the particulars now in the form (blank derivative inputs ignored)."""
+    """Estimated derivatives for the particulars in the form (derivative inputs ignored)."""
     values = {k: v for k, v in state.values.items() if not k.startswith("ship.derivatives.")}
     request, parsed = forms.parse_form({**values, "ship.preset": state.preset})
     if request is None:

@@ -64,15 +64,15 @@ def comparison_rows(
 
 def explanation() -> list[str]:
     return [
-        _("The paper's Table 2 cannot be reproduced by any consistent reading of its Table 1, and "
-          "ShipLab does not try to. Its transfer and steady turning radius equal exactly U·Δt "
-          "(12.861 m/s × 5 s = 64.305 m) and its tactical diameter 2·U·Δt: the circle's size is set "
-          "by the 5 s output interval, not by the ship."),
-        _("Its times to 90°, 180° and 360° are exactly in the ratio 1 : 2 : 4, i.e. a constant yaw "
-          "rate of about 0.352 °/s from the first instant. At 12.861 m/s that rate gives a radius of "
-          "about 2.1 km, so the printed times and distances cannot both be right."),
-        _("With the Clarke (1983) derivatives the ship is only just stable and 35° of rudder takes it "
-          "far outside the range where a linear model holds (the sway velocity exceeds the forward "
-          "speed). ShipLab solves the paper's equations exactly and warns about this; the fixed-step "
-          "column shows what an explicit integration with the paper's 5 s step gives instead."),
+        _("The paper's Table 2 cannot be reproduced by any consistent reading of its Table 1, "
+          "and ShipLab does not try to. Its transfer and steady turning radius equal exactly "
+          "U·Δt (12.861 m/s × 5 s = 64.305 m) and its tactical diameter 2·U·Δt: the circle's "
+          "size is set by the 5 s output interval, not by the ship."),
+        _("Its times to 90°, 180° and 360° are exactly in the ratio 1 : 2 : 4, i.e. a constant "
+          "yaw rate of about 0.352 °/s from the first instant. At 12.861 m/s that rate gives a "
+          "radius of about 2.1 km, so the printed times and distances cannot both be right."),
+        _("With the Clarke (1983) derivatives the ship is only just stable, and 35° of rudder "
+          "takes it far outside the range where a linear model holds (see the warning above). "
+          "ShipLab solves the paper's equations exactly; the fixed-step column shows what an "
+          "explicit integration with the paper's 5 s step gives instead."),
     ]

@@ -7,18 +7,18 @@ import io
 import json
 from typing import Any
 
-import simcore
 from fastapi import APIRouter, Request
 from fastapi.encoders import jsonable_encoder
 from fastapi.responses import HTMLResponse, JSONResponse, Response
 from markupsafe import Markup
 from starlette.concurrency import run_in_threadpool
 
+import simcore
 from app.deps import CurrentOwner, DbSession
 from app.services import simulations
 from app.services.runner import Overloaded, SimulationFailed
 from app.web import paper
-from app.web.charts import build_chart_data, chart_labels, column_labels, sample_rows, series_keys
+from app.web.charts import build_chart_data, column_labels, sample_rows, series_keys
 from app.web.config import get_web_settings
 from app.web.i18n import gettext as _
 from app.web.present import describe_request, metric_rows, model_rows
@@ -86,7 +86,9 @@ async def _fixed_step(run_request: dict[str, Any]) -> dict[str, Any] | None:
 
 
 @router.get("/runs/{run_id}", response_class=HTMLResponse)
-async def run_page(request: Request, run_id: str, db: DbSession, owner: CurrentOwner) -> HTMLResponse:
+async def run_page(
+    request: Request, run_id: str, db: DbSession, owner: CurrentOwner
+) -> HTMLResponse:
     run = await load_run(db, run_id, owner.id, include_series=True)
     if run is None:
         return not_found(request)

@@ -34,7 +34,7 @@ def _sources(app: FastAPI) -> list[FrameAncestorSource]:
 
 
 def frame_ancestors(app: FastAPI) -> list[str]:
-    """The ``frame-ancestors`` sources now in force: settings first, then every registered source."""
+    """The ``frame-ancestors`` sources in force: settings first, then each registered source."""
     found = get_web_settings().frame_ancestors.split()
     for source in _sources(app):
         found.extend(source())

@@ -12,6 +12,7 @@ from starlette.templating import Jinja2Templates
 
 from app.web import i18n
 from app.web.assets import TEMPLATES_DIR, plotly_available, static_url
+from app.web.fields import kind_labels
 
 
 def format_number(value: Any, digits: int = 4) -> str:
@@ -39,6 +40,8 @@ def format_plain(value: Any) -> str:
         return "–" if value is None else str(value)
     if isinstance(value, float) and not math.isfinite(value):
         return "–"
+    if float(value).is_integer() and abs(value) < 1e12:
+        return f"{int(value):,}".replace(",", "\u202f") if abs(value) >= 1e4 else str(int(value))
     return f"{value:.6g}"
 
 
@@ -76,6 +79,7 @@ def build_environment() -> Environment:
     env.globals["page_url"] = page_url
     env.globals["hidden_session_fields"] = hidden_session_fields
     env.globals["current_locale"] = i18n.current_locale
+    env.globals["kind_names"] = lambda kinds: ", ".join(kind_labels().get(k, k) for k in kinds)
     return env
 
 

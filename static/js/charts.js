@@ -67,7 +67,7 @@
       });
     }
     var shapes = data.outlines.map(function (o) {
-      return { type: "path", xref: "x", yref: "y", path: outlinePath(o.x_m, o.y_m, o.psi_deg, data.length_m, data.beam_m), fillcolor: "rgba(11,79,138,0.18)", line: { color: "#0b4f8a", width: 1 } };
+      return { type: "path", xref: "x", yref: "y", path: outlinePath(o.x_m, o.y_m, o.psi_deg, data.length_m, data.beam_m), fillcolor: "rgba(11,79,138,0.12)", line: { color: "rgba(11,79,138,0.7)", width: 1 } };
     });
     var annotations = [];
     data.dimensions.forEach(function (d) {
@@ -75,11 +75,19 @@
       annotations.push({ xref: "x", yref: "y", axref: "x", ayref: "y", x: d.to[1], y: d.to[0], ax: d.from[1], ay: d.from[0], text: "", showarrow: true, arrowhead: 2, arrowside: "end+start", arrowsize: 1.2, arrowwidth: 1.5, arrowcolor: "#4a5360" });
       annotations.push({ xref: "x", yref: "y", x: (d.from[1] + d.to[1]) / 2, y: (d.from[0] + d.to[0]) / 2, text: d.label, showarrow: false, bgcolor: "rgba(255,255,255,0.85)", font: { size: 12, color: "#1b1f24" } });
     });
-    return draw(el, traces, baseLayout({
+    var drawn = draw(el, traces, baseLayout({
       xaxis: axis(data.labels.y_axis, { constrain: "domain" }),
       yaxis: axis(data.labels.x_axis, { scaleanchor: "x", scaleratio: 1 }),
       shapes: shapes, annotations: annotations
     }));
+    // The page's "show the fixed-step answer" checkbox also shows its track.
+    var toggle = document.getElementById("fixed-step-toggle");
+    if (toggle && data.fixed_step) {
+      toggle.addEventListener("change", function () {
+        window.Plotly.restyle(el, { visible: toggle.checked ? true : "legendonly" }, [1]);
+      });
+    }
+    return drawn;
   }
 
   function timeChart(el, data, spec) {

@@ -24,9 +24,10 @@ from babel.support import NullTranslations, Translations
 I18N_DIR = Path(__file__).resolve().parent
 DEFAULT_LOCALE = "en"
 
-_current: ContextVar[_gettext.NullTranslations] = ContextVar(
-    "shiplab_translations", default=NullTranslations()
+_current: ContextVar[_gettext.NullTranslations | None] = ContextVar(
+    "shiplab_translations", default=None
 )
+_ENGLISH = NullTranslations()
 _current_locale: ContextVar[str] = ContextVar("shiplab_locale", default=DEFAULT_LOCALE)
 
 
@@ -82,11 +83,11 @@ def current_locale() -> str:
 
 
 def gettext(message: str) -> str:
-    return _current.get().gettext(message)
+    return (_current.get() or _ENGLISH).gettext(message)
 
 
 def ngettext(singular: str, plural: str, n: int) -> str:
-    return _current.get().ngettext(singular, plural, n)
+    return (_current.get() or _ENGLISH).ngettext(singular, plural, n)
 
 
 # The conventional marker so `pybabel extract` finds Python-side strings.

@@ -79,6 +79,7 @@ def page(browser: object, web_server: LiveServer, requests_log: RequestLog) -> I
     )
     context.on("request", requests_log.record)
     page = context.new_page()
+    page.set_default_timeout(15_000)
     errors: list[str] = []
     page.on("pageerror", lambda exc: errors.append(str(exc)))
     # "Failed to load resource" is also logged for a page's own 404/422 (expected in some tests):
@@ -86,7 +87,8 @@ def page(browser: object, web_server: LiveServer, requests_log: RequestLog) -> I
     page.on("console", lambda msg: errors.append(msg.text)
             if msg.type == "error" and not msg.text.startswith("Failed to load resource") else None)
     page.on("response", lambda r: errors.append(f"{r.status} {r.url}")
-            if r.status >= 400 and r.request.resource_type != "document" else None)
+            if r.status >= 500 or (r.status >= 400 and r.request.resource_type != "document")
+            else None)
     try:
         yield page
     finally:

@@ -23,7 +23,8 @@ def test_pages_carry_a_strict_csp(web_server: LiveServer) -> None:
     csp = response.headers["content-security-policy"]
     assert "default-src 'self'" in csp
     assert "script-src 'self';" in csp  # no 'unsafe-inline' for scripts
-    assert "frame-ancestors 'self' https://lms.example.edu" in csp  # from SHIPLAB_WEB_FRAME_ANCESTORS
+    # From SHIPLAB_WEB_FRAME_ANCESTORS in the server fixture:
+    assert "frame-ancestors 'self' https://lms.example.edu" in csp
     # No inline script anywhere in the page: every <script> has a src or is a JSON data block.
     for tag in re.findall(r"<script\b[^>]*>", response.text):
         assert "src=" in tag or 'type="application/json"' in tag, tag

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import csv
 import io
-import math
 from typing import Any
 
 import pytest
@@ -143,7 +142,7 @@ def test_csv_download_matches_the_run(page: Any) -> None:
     assert len(body) == len(series["t_s"])
     for column, name in enumerate(header):
         values = [float(r[column]) for r in body]
-        assert all(math.isclose(a, b, rel_tol=0, abs_tol=0) for a, b in zip(values, series[name], strict=True)), name
+        assert values == [float(v) for v in series[name]], name
 
 
 def test_another_student_never_sees_my_run(page: Any, browser: Any, web_server: Any) -> None:

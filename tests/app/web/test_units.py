@@ -94,7 +94,8 @@ def circle_run(radius_m: float = 300.0, n: int = 721) -> dict:
     return {
         "request": {"ship": {"beam_m": 12.0}, "manoeuvre": {"kind": "turning_circle"}},
         "model": {"length_m": 80.0, "speed_m_s": 5.0},
-        "metrics": {"advance_m": radius_m, "transfer_m": radius_m, "tactical_diameter_m": 2 * radius_m},
+        "metrics": {"advance_m": radius_m, "transfer_m": radius_m,
+                    "tactical_diameter_m": 2 * radius_m},
         "series": {"t_s": t, "x_m": x, "y_m": y, "psi_deg": psi, "r_deg_s": zeros,
                    "v_m_s": zeros, "rudder_deg": zeros},
     }
@@ -118,7 +119,7 @@ def test_chart_data_has_events_dimensions_and_outlines() -> None:
     assert set(names) == {"advance", "transfer", "tactical_diameter"}
     assert names["tactical_diameter"]["to"][1] == pytest.approx(600.0, rel=1e-3)
     assert names["advance"]["to"][0] == pytest.approx(300.0, rel=1e-3)
-    assert len(data["outlines"]) == 9
+    assert len(data["outlines"]) == 7
     assert data["series"]["drift_deg"][0] == 0.0
 
 
