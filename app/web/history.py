@@ -16,7 +16,7 @@ from app.web.config import get_web_settings
 from app.web.i18n import gettext as _
 from app.web.present import describe_request, metric_rows
 from app.web.results import json_for_script, load_run, not_found
-from app.web.templating import render
+from app.web.templating import format_plain, render
 
 router = APIRouter(include_in_schema=False)
 
@@ -41,6 +41,16 @@ def headline(run: dict[str, Any]) -> str:
             row = next(r for r in metric_rows(metrics) if r.key == key)
             return f"{row.label}: {float(row.value):.1f} {row.unit}"
     return ""
+
+
+def compare_columns() -> list[tuple[str, str]]:
+    return [
+        ("advance_m", _("Advance (m)")), ("transfer_m", _("Transfer (m)")),
+        ("tactical_diameter_m", _("Tactical diameter (m)")),
+        ("time_to_90_deg_s", _("Time to 90° (s)")), ("time_to_360_deg_s", _("Time to 360° (s)")),
+        ("first_overshoot_deg", _("1st overshoot (°)")),
+        ("second_overshoot_deg", _("2nd overshoot (°)")),
+    ]
 
 
 @router.get("/runs", response_class=HTMLResponse)
@@ -81,7 +91,7 @@ async def overlay(
         setup = describe_request(item.get("request") or {})
         label = _("Run %(id)s: %(kind)s, %(speed)s kn, δ %(rudder)s°") % {
             "id": item["id"], "kind": setup["kind_label"],
-            "speed": setup["speed_kn"], "rudder": setup["rudder_deg"],
+            "speed": format_plain(setup["speed_kn"]), "rudder": format_plain(setup["rudder_deg"]),
         }
         series = item.get("series") or {}
         traces.append({"label": label, "x_m": series.get("x_m", []), "y_m": series.get("y_m", [])})
@@ -89,7 +99,9 @@ async def overlay(
         tables.append({"label": label, "run": item, "rows": sample_rows(xy, OVERLAY_TABLE_ROWS),
                        "metrics": metric_rows(item.get("metrics") or {})})
     data = {"runs": traces, "labels": chart_labels()}
+    present = {k for item in found for k in (item.get("metrics") or {})}
+    columns = [(k, label) for k, label in compare_columns() if k in present]
     return render(request, "overlay.html", {
-        "nav": "runs", "tables": tables, "labels": column_labels(),
+        "nav": "runs", "tables": tables, "labels": column_labels(), "compare_columns": columns,
         "chart_json": json_for_script(jsonable_encoder(data)),
     })

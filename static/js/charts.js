@@ -30,6 +30,8 @@
 
   function markDrawn(el) {
     el.setAttribute("data-drawn", "true");
+    // A performance mark per chart, so bench/bench_pages.py can time navigation -> drawn chart.
+    if (window.performance && performance.mark) { performance.mark("shiplab:chart:" + el.getAttribute("data-chart")); }
     document.dispatchEvent(new CustomEvent("shiplab:chart-drawn", { detail: { chart: el.getAttribute("data-chart") } }));
   }
 
@@ -140,17 +142,28 @@
       charts.forEach(function (el) { el.setAttribute("data-drawn", "unavailable"); });
       return;
     }
-    charts.forEach(function (el) {
-      el.textContent = "";
-      var name = el.getAttribute("data-chart");
-      if (name === "trajectory") { trajectory(el, data); return; }
-      if (name === "overlay") { overlay(el, data); return; }
-      var spec = TIME_CHARTS[name];
-      if (!spec) { return; }
-      timeChart(el, data, {
-        series: spec.series, secondary: spec.secondary, zigzag: spec.zigzag,
-        y_title: data.labels[spec.y_title_key], y2_title: spec.y2_title_key ? data.labels[spec.y2_title_key] : undefined
-      });
+    // One chart at a time, yielding to the browser in between: the trajectory (first in the
+    // page) is on screen before the time histories are laid out.
+    var queue = Array.prototype.slice.call(charts);
+    function next() {
+      var el = queue.shift();
+      if (!el) { return; }
+      var done = drawOne(el, data);
+      Promise.resolve(done).then(function () { window.setTimeout(next, 0); });
+    }
+    next();
+  }
+
+  function drawOne(el, data) {
+    el.textContent = "";
+    var name = el.getAttribute("data-chart");
+    if (name === "trajectory") { return trajectory(el, data); }
+    if (name === "overlay") { return overlay(el, data); }
+    var spec = TIME_CHARTS[name];
+    if (!spec) { return null; }
+    return timeChart(el, data, {
+      series: spec.series, secondary: spec.secondary, zigzag: spec.zigzag,
+      y_title: data.labels[spec.y_title_key], y2_title: spec.y2_title_key ? data.labels[spec.y2_title_key] : undefined
     });
   }
 
