@@ -20,9 +20,9 @@ OUTLINE_COUNT = 6
 
 def series_keys(series: Mapping[str, Sequence[float]]) -> list[str]:
     """Series names in the contract's order, then any extras the core adds."""
-    keys = [k for k in SERIES_ORDER if k in series]
-    keys += sorted(k for k in series if k not in SERIES_ORDER)
-    return keys
+    keys = [k for k in SERIES_ORDER if series.get(k)]
+    keys += sorted(k for k in series if k not in SERIES_ORDER and series.get(k))
+    return keys  # empty columns (a spiral has no time axis) are left out
 
 
 def _interpolate(
@@ -89,6 +89,9 @@ def chart_labels() -> dict[str, str]:
         "v_m_s": _("Sway velocity v"),
         "drift_deg": _("Drift angle β"),
         "rudder_deg": _("Rudder angle δ"),
+        "spiral_x": _("Rudder angle δ (°)"),
+        "spiral_y": _("Steady yaw rate r (°/s)"),
+        "spiral_trace": _("Steady yaw rate"),
     }
 
 
@@ -97,7 +100,7 @@ def column_labels() -> dict[str, str]:
     return {
         "t_s": _("t (s)"), "x_m": _("x (m)"), "y_m": _("y (m)"), "psi_deg": _("ψ (°)"),
         "r_deg_s": _("r (°/s)"), "v_m_s": _("v (m/s)"), "drift_deg": _("β (°)"),
-        "rudder_deg": _("δ (°)"),
+        "rudder_deg": _("δ (°)"), "radius_m": _("R (m)"),
     }
 
 

@@ -6,6 +6,7 @@ or renders the form again with each message at its field and the student's input
 
 from __future__ import annotations
 
+import json
 from typing import Any
 
 from fastapi import APIRouter, Request
@@ -16,7 +17,7 @@ from app.deps import CurrentOwner, DbSession
 from app.services import simulations
 from app.services.runner import Overloaded, SimulationFailed
 from app.web import forms
-from app.web.fields import all_fields, form_groups
+from app.web.fields import all_fields, form_groups, kind_defaults
 from app.web.i18n import gettext as _
 from app.web.results import load_run
 from app.web.templating import page_url, render
@@ -67,7 +68,15 @@ def render_lab(request: Request, state: forms.FormState, status_code: int = 200)
         "estimate_note": note,
         "group_has_values": has_values,
         "group_has_errors": has_errors,
+        "kind_defaults_json": json.dumps(kind_defaults()),
     }, status_code=status_code)
+
+
+def _course_id(request: Request, owner: Any) -> int | None:
+    """The course a run belongs to: the LTI launch's, else the owner's (None for a guest)."""
+    launch = getattr(request.state, "lti", None)
+    course_id = getattr(launch, "course_id", None) or getattr(owner, "course_id", None)
+    return int(course_id) if course_id is not None else None
 
 
 @router.get("/", response_class=HTMLResponse)
@@ -109,7 +118,8 @@ async def create_run(
     if sim_request is None:
         return render_lab(request, state, status_code=422)
     try:
-        run = await simulations.create_simulation(db, owner_id=owner.id, request=sim_request)
+        run = await simulations.create_simulation(
+            db, owner_id=owner.id, request=sim_request, course_id=_course_id(request, owner))
     except (simcore.InvalidRequest, simulations.RequestTooLarge) as exc:
         forms.apply_errors(state, exc.errors)
         return render_lab(request, state, status_code=422)

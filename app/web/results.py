@@ -135,7 +135,7 @@ async def run_csv(run_id: str, db: DbSession, owner: CurrentOwner) -> Response:
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
     writer.writerow(keys)
-    n = min((len(series[k]) for k in keys), default=0)
+    n = min((len(series[k]) for k in keys), default=0)  # keys: the non-empty columns
     for i in range(n):
         writer.writerow([repr(float(series[k][i])) for k in keys])
     return Response(out.getvalue(), media_type="text/csv; charset=utf-8", headers={

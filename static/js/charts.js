@@ -125,6 +125,12 @@
     }));
   }
 
+  function spiral(el, data) {
+    var s = data.series;
+    var traces = [{ x: s.rudder_deg, y: s.r_deg_s, mode: "lines+markers", name: data.labels.spiral_trace, line: { color: COLORS[0], width: 2 }, marker: { size: 8 } }];
+    return draw(el, traces, baseLayout({ xaxis: axis(data.labels.spiral_x), yaxis: axis(data.labels.spiral_y) }));
+  }
+
   var TIME_CHARTS = {
     heading: { series: ["psi_deg"], y_title_key: "deg" },
     yaw_rate: { series: ["r_deg_s"], y_title_key: "deg_s" },
@@ -159,6 +165,7 @@
     var name = el.getAttribute("data-chart");
     if (name === "trajectory") { return trajectory(el, data); }
     if (name === "overlay") { return overlay(el, data); }
+    if (name === "spiral") { return spiral(el, data); }
     var spec = TIME_CHARTS[name];
     if (!spec) { return null; }
     return timeChart(el, data, {

@@ -18,9 +18,24 @@
     var form = document.getElementById("lab-form");
     if (!form) { return; }
     var kind = document.getElementById("f-manoeuvre-kind");
+    var defaults = {};
+    try { defaults = JSON.parse(form.getAttribute("data-kind-defaults") || "{}"); } catch (e) { defaults = {}; }
     if (kind) {
+      var previous = kind.value;
       showFieldsFor(kind.value);
-      kind.addEventListener("change", function () { showFieldsFor(kind.value); });
+      kind.addEventListener("change", function () {
+        // Move a field to the new manoeuvre's default (zig-zag 10/10 …) only if the student had
+        // left it at the old manoeuvre's default: typed values are never overwritten.
+        var before = defaults[previous] || {}, after = defaults[kind.value] || {};
+        Object.keys(after).forEach(function (name) {
+          var input = document.getElementById("f-manoeuvre-" + name);
+          if (!input) { return; }
+          var untouched = input.value.trim() === "" || (name in before && Number(input.value) === before[name]);
+          if (untouched) { input.value = String(after[name]); }
+        });
+        previous = kind.value;
+        showFieldsFor(kind.value);
+      });
     }
     form.addEventListener("submit", function (event) {
       var submitter = event.submitter;

@@ -186,3 +186,48 @@ def test_usable_at_360px(page: Any) -> None:
     page.goto("/?preset=paper-table1")
     assert page.evaluate("document.documentElement.scrollWidth") <= 360
     screenshot(page, "home-360px")
+
+
+def test_zigzag_marks_the_overshoots(page: Any) -> None:
+    page.goto("/?preset=paper-table1")
+    page.fill("#f-manoeuvre-speed_kn", "15")
+    page.select_option("#f-manoeuvre-kind", "zigzag")
+    # The form script moved the rudder from the turning circle's −35° to the zig-zag's default.
+    assert float(page.input_value("#f-manoeuvre-rudder_deg")) == 10
+    assert page.locator("#f-manoeuvre-heading_deg").is_visible()
+    page.click("#run-button")
+    page.wait_for_selector("[data-chart='zigzag'][data-drawn='true'] svg.main-svg")
+    run_id = page.url.rsplit("/", 1)[-1]
+    api = api_run(page, run_id)
+    shown = page.locator("td[data-metric='first_overshoot_deg']").get_attribute("data-value")
+    assert float(shown) == api["metrics"]["first_overshoot_deg"]
+    # Heading, rudder and the overshoot markers: three traces, two labelled points.
+    assert page.locator("[data-chart='zigzag'] .scatterlayer .trace").count() == 3
+    assert "1st overshoot" in page.inner_text("#desc-zigzag")
+    assert page.locator("#criteria-table tbody tr").count() == len(api["criteria"])
+    screenshot(page, "results-zigzag")
+
+
+def test_spiral_draws_yaw_rate_against_rudder(page: Any) -> None:
+    page.goto("/?preset=paper-table1")
+    page.select_option("#f-manoeuvre-kind", "spiral")
+    page.fill("#f-manoeuvre-rudder_angles_deg", "-20, -10, -5, 5, 10, 20")
+    page.click("#run-button")
+    page.wait_for_selector("[data-chart='spiral'][data-drawn='true'] svg.main-svg")
+    assert page.locator("#table-spiral tbody tr").count() == 6
+
+
+def test_lab_works_inside_an_iframe(page: Any, web_server: Any) -> None:
+    # A same-origin host page (as an LMS frame would be, allowed by frame-ancestors 'self').
+    host = f"{web_server.url}/__iframe_host"
+    page.route(host, lambda route: route.fulfill(
+        content_type="text/html",
+        body='<!doctype html><title>LMS</title><iframe id="lab" title="ShipLab" '
+             'src="/?preset=paper-table1" style="width:420px;height:700px;border:0"></iframe>',
+    ))
+    page.goto(host)
+    frame = page.frame_locator("#lab")
+    frame.locator("#run-button").click()
+    frame.locator(CHART_DRAWN).first.wait_for(timeout=20_000)
+    assert frame.locator("#metrics-table").is_visible()
+    screenshot(page, "results-in-iframe")
