@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from datetime import UTC, datetime
 from typing import Any
 
 from jinja2 import Environment, FileSystemLoader, select_autoescape
@@ -12,7 +13,7 @@ from starlette.templating import Jinja2Templates
 
 from app.web import i18n
 from app.web.assets import TEMPLATES_DIR, plotly_available, static_url
-from app.web.fields import kind_labels
+from app.web.fields import UNIT_DISPLAY, kind_labels
 
 
 def format_number(value: Any, digits: int = 4) -> str:
@@ -45,6 +46,17 @@ def format_plain(value: Any) -> str:
     return f"{value:.6g}"
 
 
+def format_when(value: Any) -> str:
+    """An ISO timestamp as "2026-12-13 03:31 UTC" (the stored time is UTC)."""
+    try:
+        moment = datetime.fromisoformat(str(value).replace("Z", "+00:00"))
+    except ValueError:
+        return str(value)
+    if moment.tzinfo is not None:
+        moment = moment.astimezone(UTC)
+    return moment.strftime("%Y-%m-%d %H:%M UTC")
+
+
 def page_url(request: Request, path: str) -> str:
     """A link inside the lab, carrying whatever session marker a middleware asked for.
 
@@ -74,6 +86,8 @@ def build_environment() -> Environment:
     env.install_gettext_callables(i18n.gettext, i18n.ngettext, newstyle=True)  # type: ignore[attr-defined]
     env.filters["num"] = format_number
     env.filters["plain"] = format_plain
+    env.filters["when"] = format_when
+    env.filters["unit"] = lambda raw: UNIT_DISPLAY.get(str(raw or ""), str(raw or ""))
     env.globals["static_url"] = static_url
     env.globals["plotly_available"] = plotly_available
     env.globals["page_url"] = page_url

@@ -231,3 +231,17 @@ def test_lab_works_inside_an_iframe(page: Any, web_server: Any) -> None:
     frame.locator(CHART_DRAWN).first.wait_for(timeout=20_000)
     assert frame.locator("#metrics-table").is_visible()
     screenshot(page, "results-in-iframe")
+
+
+def test_update_estimates_without_running(page: Any) -> None:
+    page.goto("/?preset=paper-table1")
+    before = page.locator("[data-estimate='ship.derivatives.Yv']").text_content()
+    page.fill("#f-ship-beam_m", "16")
+    page.click("#estimate-button")
+    page.wait_for_url("**/lab/estimate")
+    after = page.locator("[data-estimate='ship.derivatives.Yv']").text_content()
+    assert after != before  # Clarke's Y'v depends on B/T
+    assert page.input_value("#f-ship-beam_m") == "16"
+    # Enter in a field runs the simulation (Run is the form's default button).
+    page.press("#f-manoeuvre-speed_kn", "Enter")
+    page.wait_for_url("**/runs/*")
