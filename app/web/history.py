@@ -54,9 +54,16 @@ def compare_columns() -> list[tuple[str, str]]:
 
 
 @router.get("/runs", response_class=HTMLResponse)
-async def history(request: Request, db: DbSession, owner: CurrentOwner) -> HTMLResponse:
+async def history(
+    request: Request, db: DbSession, owner: CurrentOwner, cursor: str | None = None
+) -> HTMLResponse:
     limit = get_web_settings().history_limit
-    runs = _items(await run_in_threadpool(simulations.list_simulations, db, owner.id, limit, None))
+    try:
+        listing = await run_in_threadpool(simulations.list_simulations, db, owner.id, limit, cursor)
+    except ValueError:  # a cursor this server did not issue: start from the newest
+        listing = await run_in_threadpool(simulations.list_simulations, db, owner.id, limit, None)
+    runs = _items(listing)
+    next_cursor = listing.get("next_cursor") if isinstance(listing, dict) else None
     rows = []
     for run in runs:
         if "request" not in run:
@@ -65,7 +72,8 @@ async def history(request: Request, db: DbSession, owner: CurrentOwner) -> HTMLR
             run = {**run, "request": (full or {}).get("request") or {}}
         setup = describe_request(run["request"])
         rows.append({"run": run, "setup": setup, "headline": headline(run)})
-    return render(request, "runs.html", {"nav": "runs", "rows": rows, "max_overlay": MAX_OVERLAY})
+    return render(request, "runs.html", {"nav": "runs", "rows": rows, "max_overlay": MAX_OVERLAY,
+                                         "next_cursor": next_cursor, "first_page": not cursor})
 
 
 @router.get("/runs/overlay", response_class=HTMLResponse)
