@@ -62,3 +62,34 @@ def test_history_page_has_no_serious_violations(page: Any) -> None:
     page.wait_for_url("**/runs/*")
     page.goto("/runs")
     assert blocking(axe_violations(page)) == []
+
+
+def test_keyboard_focus_order_follows_the_form(page: Any) -> None:
+    page.goto("/?preset=paper-table1")
+    seen: list[str] = []
+    for _ in range(60):
+        page.keyboard.press("Tab")
+        seen.append(page.evaluate(
+            "() => document.activeElement.id || document.activeElement.className || "
+            "document.activeElement.tagName"))
+    assert seen[0] == "skip-link"
+    order = ["preset-select", "preset-load", "f-ship-length_m", "f-ship-beam_m",
+             "f-manoeuvre-kind", "f-manoeuvre-speed_kn", "run-button"]
+    positions = [seen.index(name) for name in order]
+    assert positions == sorted(positions), seen
+    # The skip link moves focus to the main content.
+    page.goto("/?preset=paper-table1")
+    page.keyboard.press("Tab")
+    page.keyboard.press("Enter")
+    assert page.evaluate("document.activeElement.id") == "main"
+
+
+def test_error_summary_takes_focus(page: Any) -> None:
+    page.goto("/?preset=paper-table1")
+    page.fill("#f-ship-draught_m", "")
+    page.fill("#f-ship-length_m", "x")
+    page.press("#f-ship-length_m", "Enter")
+    page.wait_for_selector("#form-errors")
+    assert page.evaluate("document.activeElement.id") == "form-errors"
+    page.click("#form-errors a[href='#f-ship-length_m']")
+    assert page.evaluate("document.activeElement.id") == "f-ship-length_m"
