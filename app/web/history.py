@@ -9,7 +9,7 @@ from fastapi.encoders import jsonable_encoder
 from fastapi.responses import HTMLResponse
 from starlette.concurrency import run_in_threadpool
 
-from app.deps import CurrentOwner, DbSession
+from app.deps import DbSession, OptionalOwner
 from app.services import simulations
 from app.web.charts import chart_labels, column_labels, sample_rows
 from app.web.config import get_web_settings
@@ -55,9 +55,12 @@ def compare_columns() -> list[tuple[str, str]]:
 
 @router.get("/runs", response_class=HTMLResponse)
 async def history(
-    request: Request, db: DbSession, owner: CurrentOwner, cursor: str | None = None
+    request: Request, db: DbSession, owner: OptionalOwner, cursor: str | None = None
 ) -> HTMLResponse:
     limit = get_web_settings().history_limit
+    if owner is None:  # no session yet: no runs (and no guest row for a mere visit)
+        return render(request, "runs.html", {"nav": "runs", "rows": [], "max_overlay": MAX_OVERLAY,
+                                             "next_cursor": None, "first_page": True})
     try:
         listing = await run_in_threadpool(simulations.list_simulations, db, owner.id, limit, cursor)
     except ValueError:  # a cursor this server did not issue: start from the newest
@@ -78,7 +81,7 @@ async def history(
 
 @router.get("/runs/overlay", response_class=HTMLResponse)
 async def overlay(
-    request: Request, db: DbSession, owner: CurrentOwner,
+    request: Request, db: DbSession, owner: OptionalOwner,
     run: Annotated[list[str] | None, Query()] = None,
 ) -> HTMLResponse:
     ids = list(dict.fromkeys(run or []))[:MAX_OVERLAY]
@@ -89,7 +92,7 @@ async def overlay(
         }, status_code=400)
     found = []
     for run_id in ids:
-        item = await load_run(db, run_id, owner.id, include_series=True)
+        item = await load_run(db, run_id, owner, include_series=True)
         if item is None:
             return not_found(request)
         found.append(item)

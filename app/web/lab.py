@@ -13,7 +13,7 @@ from fastapi import APIRouter, Request
 from fastapi.responses import HTMLResponse, RedirectResponse
 
 import simcore
-from app.deps import CurrentOwner, DbSession
+from app.deps import CurrentOwner, DbSession, OptionalOwner
 from app.services import simulations
 from app.services.runner import Overloaded, SimulationFailed
 from app.web import forms
@@ -81,11 +81,11 @@ def _course_id(request: Request, owner: Any) -> int | None:
 
 @router.get("/", response_class=HTMLResponse)
 async def lab_home(
-    request: Request, db: DbSession, owner: CurrentOwner,
+    request: Request, db: DbSession, owner: OptionalOwner,
     preset: str | None = None, rerun: str | None = None,
 ) -> HTMLResponse:
     if rerun:
-        run = await load_run(db, rerun, owner.id, include_series=False)
+        run = await load_run(db, rerun, owner, include_series=False)
         if run is None:
             return render(request, "error.html", {"title": _("Run not found"), "message": _(
                 "There is no run with that number among your runs.")}, status_code=404)

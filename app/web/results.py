@@ -14,7 +14,7 @@ from markupsafe import Markup
 from starlette.concurrency import run_in_threadpool
 
 import simcore
-from app.deps import CurrentOwner, DbSession
+from app.deps import DbSession, OptionalOwner
 from app.services import simulations
 from app.services.runner import Overloaded, SimulationFailed
 from app.web import paper
@@ -48,12 +48,17 @@ class PageError(Exception):
 
 
 async def load_run(
-    db: Any, raw_id: str | int, owner_id: int, *, include_series: bool
+    db: Any, raw_id: str | int, owner: Any, *, include_series: bool
 ) -> dict[str, Any] | None:
-    """The owner's run or None (absent, someone else's, or not a run id at all)."""
+    """The owner's run or None (no owner yet, absent, someone else's, or not a run id at all).
+
+    Reading pages never create a guest (only starting a run does), so a visitor without a
+    session simply has no runs.
+    """
     run_id = raw_id if isinstance(raw_id, int) else parse_run_id(raw_id)
-    if run_id is None:
+    if run_id is None or owner is None:
         return None
+    owner_id = owner.id
     try:
         return await simulations.get_simulation(db, run_id, owner_id, include_series=include_series)
     except Overloaded:
@@ -87,9 +92,9 @@ async def _fixed_step(run_request: dict[str, Any]) -> dict[str, Any] | None:
 
 @router.get("/runs/{run_id}", response_class=HTMLResponse)
 async def run_page(
-    request: Request, run_id: str, db: DbSession, owner: CurrentOwner
+    request: Request, run_id: str, db: DbSession, owner: OptionalOwner
 ) -> HTMLResponse:
-    run = await load_run(db, run_id, owner.id, include_series=True)
+    run = await load_run(db, run_id, owner, include_series=True)
     if run is None:
         return not_found(request)
     run_request = run.get("request") or {}
@@ -126,8 +131,8 @@ def _download_name(run_id: str, ext: str) -> str:
 
 
 @router.get("/runs/{run_id}/series.csv", response_model=None)
-async def run_csv(run_id: str, db: DbSession, owner: CurrentOwner) -> Response:
-    run = await load_run(db, run_id, owner.id, include_series=True)
+async def run_csv(run_id: str, db: DbSession, owner: OptionalOwner) -> Response:
+    run = await load_run(db, run_id, owner, include_series=True)
     if run is None:
         return Response(_("Run not found") + "\n", status_code=404, media_type="text/plain")
     series = run.get("series") or {}
@@ -145,8 +150,8 @@ async def run_csv(run_id: str, db: DbSession, owner: CurrentOwner) -> Response:
 
 
 @router.get("/runs/{run_id}/series.json", response_model=None)
-async def run_json(run_id: str, db: DbSession, owner: CurrentOwner) -> Response:
-    run = await load_run(db, run_id, owner.id, include_series=True)
+async def run_json(run_id: str, db: DbSession, owner: OptionalOwner) -> Response:
+    run = await load_run(db, run_id, owner, include_series=True)
     if run is None:
         return JSONResponse({"detail": "run not found"}, status_code=404)
     return JSONResponse(jsonable_encoder(run), headers={

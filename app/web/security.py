@@ -19,6 +19,7 @@ from app.web.config import get_web_settings
 FrameAncestorSource = Callable[[], Iterable[str]]
 
 _STATE_KEY = "frame_ancestor_sources"
+EMPTY_STYLE_HASH = "sha256-47DEQpj8HBSa+/TImW+5JCeuQeRkm5NMpJWZG3hSuFU="
 
 
 def add_frame_ancestor_source(app: FastAPI, source: FrameAncestorSource) -> None:
@@ -50,8 +51,9 @@ def content_security_policy(app: FastAPI) -> str:
     directives = [
         "default-src 'self'",
         "script-src 'self'",
-        # Plotly sets inline style attributes on its SVG; no inline style from our templates.
-        "style-src 'self' 'unsafe-inline'",
+        # Plotly creates one empty <style> element and fills it through CSSOM (which CSP allows);
+        # the hash is that of the empty string, so no inline style content can ever run.
+        f"style-src 'self' '{EMPTY_STYLE_HASH}'",
         "img-src 'self' data:",
         "connect-src 'self'",
         "object-src 'none'",

@@ -90,3 +90,16 @@ def test_bad_manoeuvre_kind_is_a_field_message(web_server: LiveServer) -> None:
                                             "manoeuvre.kind": "barrel_roll", "model": "linear"})
     assert response.status_code == 422
     assert 'id="f-manoeuvre-kind-error"' in response.text
+
+
+def test_a_mere_visit_creates_no_guest(web_server: LiveServer) -> None:
+    with client(web_server) as http:
+        for path in ("/", "/?preset=paper-table1", "/runs", "/runs/1"):
+            response = http.get(path)
+            assert "set-cookie" not in response.headers, path
+        # Starting a run is what makes a guest (signed session cookie).
+        response = http.post("/runs", data={"ship.preset": "paper-table1",
+                                            "manoeuvre.kind": "turning_circle",
+                                            "manoeuvre.speed_kn": "25", "model": "linear"})
+        assert response.status_code == 303
+        assert "shiplab_session=" in response.headers["set-cookie"]
