@@ -186,6 +186,10 @@ def test_usable_at_360px(page: Any) -> None:
     page.goto("/?preset=paper-table1")
     assert page.evaluate("document.documentElement.scrollWidth") <= 360
     screenshot(page, "home-360px")
+    page.goto("/runs")
+    assert page.evaluate("document.documentElement.scrollWidth") <= 360
+    assert page.locator("#run-list tbody tr").first.is_visible()
+    screenshot(page, "runs-360px")
 
 
 def test_zigzag_marks_the_overshoots(page: Any) -> None:
