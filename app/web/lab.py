@@ -6,21 +6,22 @@ or renders the form again with each message at its field and the student's input
 
 from __future__ import annotations
 
+import json
 from typing import Any
 
-import simcore
 from fastapi import APIRouter, Request
 from fastapi.responses import HTMLResponse, RedirectResponse
-from simcore import presets as simcore_presets
 
-from app.deps import CurrentOwner, DbSession
+import simcore
+from app.deps import CurrentOwner, DbSession, OptionalOwner
 from app.services import simulations
 from app.services.runner import Overloaded, SimulationFailed
 from app.web import forms
-from app.web.fields import all_fields, form_groups
+from app.web.fields import all_fields, form_groups, kind_defaults
 from app.web.i18n import gettext as _
 from app.web.results import load_run
 from app.web.templating import page_url, render
+from simcore import presets as simcore_presets
 
 router = APIRouter(include_in_schema=False)
 
@@ -30,7 +31,7 @@ def _presets() -> list[dict[str, Any]]:
 
 
 def _estimates(state: forms.FormState) -> tuple[dict[str, float], str]:
-    """Estimated derivatives for the particulars now in the form (blank derivative inputs ignored)."""
+    """Estimated derivatives for the particulars in the form (derivative inputs ignored)."""
     values = {k: v for k, v in state.values.items() if not k.startswith("ship.derivatives.")}
     request, parsed = forms.parse_form({**values, "ship.preset": state.preset})
     if request is None:
@@ -67,16 +68,24 @@ def render_lab(request: Request, state: forms.FormState, status_code: int = 200)
         "estimate_note": note,
         "group_has_values": has_values,
         "group_has_errors": has_errors,
+        "kind_defaults_json": json.dumps(kind_defaults()),
     }, status_code=status_code)
+
+
+def _course_id(request: Request, owner: Any) -> int | None:
+    """The course a run belongs to: the LTI launch's, else the owner's (None for a guest)."""
+    launch = getattr(request.state, "lti", None)
+    course_id = getattr(launch, "course_id", None) or getattr(owner, "course_id", None)
+    return int(course_id) if course_id is not None else None
 
 
 @router.get("/", response_class=HTMLResponse)
 async def lab_home(
-    request: Request, db: DbSession, owner: CurrentOwner,
+    request: Request, db: DbSession, owner: OptionalOwner,
     preset: str | None = None, rerun: str | None = None,
 ) -> HTMLResponse:
     if rerun:
-        run = await load_run(db, rerun, owner.id, include_series=False)
+        run = await load_run(db, rerun, owner, include_series=False)
         if run is None:
             return render(request, "error.html", {"title": _("Run not found"), "message": _(
                 "There is no run with that number among your runs.")}, status_code=404)
@@ -109,7 +118,8 @@ async def create_run(
     if sim_request is None:
         return render_lab(request, state, status_code=422)
     try:
-        run = await simulations.create_simulation(db, owner_id=owner.id, request=sim_request)
+        run = await simulations.create_simulation(
+            db, owner_id=owner.id, request=sim_request, course_id=_course_id(request, owner))
     except (simcore.InvalidRequest, simulations.RequestTooLarge) as exc:
         forms.apply_errors(state, exc.errors)
         return render_lab(request, state, status_code=422)
