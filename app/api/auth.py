@@ -14,9 +14,9 @@ from fastapi import Depends, Request
 from sqlalchemy.orm import Session
 
 from app.api.problems import Problem
-from app.deps import DbSession, find_current_owner, get_current_owner
+from app.deps import DbSession, resolve_owner
 from app.store import repo
-from app.store.base import utcnow
+from app.store.db import release, run_read
 from app.store.models import ApiToken, Course, Owner
 
 BEARER_CHALLENGE = 'Bearer realm="shiplab"'
@@ -27,35 +27,43 @@ def _unauthorized(detail: str, error: str = "invalid_token") -> Problem:
                    headers={"WWW-Authenticate": f'{BEARER_CHALLENGE}, error="{error}"'})
 
 
-def _token_from_header(request: Request, db: Session) -> ApiToken | None:
+def bearer_value(request: Request) -> str | None:
     header = request.headers.get("authorization")
     if header is None:
         return None
     scheme, _, value = header.partition(" ")
     if scheme.lower() != "bearer" or not value.strip():
         raise _unauthorized("Use 'Authorization: Bearer <token>'.", "invalid_request")
-    token = repo.find_active_token(db, value.strip())
+    return value.strip()
+
+
+def check_token(db: Session, value: str) -> ApiToken:
+    token = repo.find_active_token(db, value)
     if token is None:
+        release(db)
         raise _unauthorized("The token is unknown or has been revoked.")
-    token.last_used_at = utcnow()
-    db.commit()
+    repo.touch_token(db, token)
     return token
 
 
-def optional_token(request: Request, db: DbSession) -> ApiToken | None:
-    return _token_from_header(request, db)
 
 
-def required_token(request: Request, db: DbSession) -> ApiToken:
-    token = _token_from_header(request, db)
-    if token is None:
+async def required_token(request: Request, db: DbSession) -> ApiToken:
+    value = bearer_value(request)
+    if value is None:
         raise Problem(401, "This endpoint needs 'Authorization: Bearer <token>' "
                            "(shiplab tokens create --course KEY --name NAME).",
                       type_name="unauthorized", headers={"WWW-Authenticate": BEARER_CHALLENGE})
-    return token
+    return await run_read(db, _checked, value)
 
 
-OptionalToken = Annotated[ApiToken | None, Depends(optional_token)]
+def _checked(db: Session, value: str) -> ApiToken:
+    try:
+        return check_token(db, value)
+    finally:
+        release(db)
+
+
 RequiredToken = Annotated[ApiToken, Depends(required_token)]
 
 
@@ -67,6 +75,7 @@ def require_scope(token: ApiToken, scope: str) -> None:
 def require_course(db: Session, token: ApiToken, course_key: str) -> Course:
     """The token's course if it is ``course_key``; 403 for any other course (existing or not)."""
     course = repo.get_course(db, token.course_id)
+    release(db)
     if course is None or course.key != course_key:
         raise Problem(403, "This token belongs to another course.", type_name="forbidden")
     return course
@@ -79,20 +88,33 @@ class ApiClient:
     token: ApiToken | None
 
 
-def api_client(request: Request, db: DbSession, token: OptionalToken) -> ApiClient:
+def _token_owner(db: Session, value: str, scope: str | None) -> tuple[ApiToken, Owner]:
+    try:
+        token = check_token(db, value)
+        if scope is not None:
+            require_scope(token, scope)
+        return token, repo.get_or_create_token_owner(db, token)
+    finally:
+        release(db)
+
+
+async def api_client(request: Request, db: DbSession) -> ApiClient:
     """Caller allowed to create runs: a token with the simulate scope, or a session owner."""
-    if token is not None:
-        require_scope(token, repo.SCOPE_SIMULATE)
-        return ApiClient(repo.get_or_create_token_owner(db, token), token.course_id, token)
-    owner = get_current_owner(request, db)
+    value = bearer_value(request)
+    if value is not None:
+        token, owner = await run_read(db, _token_owner, value, repo.SCOPE_SIMULATE)
+        return ApiClient(owner, token.course_id, token)
+    owner = await resolve_owner(request, db, create=True)
+    assert owner is not None
     return ApiClient(owner, owner.course_id, None)
 
 
-def api_reader(request: Request, db: DbSession, token: OptionalToken) -> Owner | None:
+async def api_reader(request: Request, db: DbSession) -> Owner | None:
     """Caller reading its own runs; None when nobody is known (reads never create guests)."""
-    if token is not None:
-        return repo.get_or_create_token_owner(db, token)
-    return find_current_owner(request, db)
+    value = bearer_value(request)
+    if value is not None:
+        return (await run_read(db, _token_owner, value, None))[1]
+    return await resolve_owner(request, db, create=False)
 
 
 Client = Annotated[ApiClient, Depends(api_client)]

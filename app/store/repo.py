@@ -9,8 +9,11 @@ from __future__ import annotations
 
 import hashlib
 import secrets
+import threading
+import time
+from collections import OrderedDict
 from collections.abc import Callable, Sequence
-from datetime import datetime
+from datetime import timedelta
 from typing import Any, TypeVar
 
 from sqlalchemy import func, select
@@ -18,6 +21,7 @@ from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
 from app.store.base import utcnow
+from app.store.db import write_lock
 from app.store.models import ApiToken, Course, GradeAttempt, IdempotencyKey, Owner, Run
 
 T = TypeVar("T")
@@ -35,9 +39,10 @@ def _get_or_create(db: Session, find: Callable[[], T | None], make: Callable[[],
     if found is not None:
         return found
     row = make()
-    db.add(row)
     try:
-        db.commit()
+        with write_lock(db):
+            db.add(row)
+            db.commit()
     except IntegrityError:
         db.rollback()
         found = find()
@@ -54,10 +59,62 @@ def get_owner(db: Session, owner_id: int) -> Owner | None:
     return db.get(Owner, owner_id)
 
 
+class _OwnerCache:
+    """Recently seen owners by id (detached, read-only snapshots), kept ``TTL_S`` seconds.
+
+    Every request resolves its owner from the signed session cookie; reading the row each time
+    is the largest database cost of a POST. Owners are never deleted and their identity never
+    changes; names/roles updated by an LTI launch invalidate the entry here, and other worker
+    processes see the change within ``TTL_S``.
+    """
+
+    TTL_S = 10.0
+    SIZE = 10_000
+
+    def __init__(self) -> None:
+        self._items: OrderedDict[int, tuple[float, Owner]] = OrderedDict()
+        self._lock = threading.Lock()
+
+    def get(self, owner_id: int) -> Owner | None:
+        with self._lock:
+            item = self._items.get(owner_id)
+            if item is None or time.monotonic() - item[0] > self.TTL_S:
+                return None
+            return item[1]
+
+    def put(self, owner: Owner) -> None:
+        with self._lock:
+            self._items[owner.id] = (time.monotonic(), owner)
+            self._items.move_to_end(owner.id)
+            while len(self._items) > self.SIZE:
+                self._items.popitem(last=False)
+
+    def forget(self, owner_id: int) -> None:
+        with self._lock:
+            self._items.pop(owner_id, None)
+
+
+OWNER_CACHE = _OwnerCache()
+
+
+def get_owner_cached(db: Session, owner_id: int) -> Owner | None:
+    owner = OWNER_CACHE.get(owner_id)
+    if owner is None:
+        owner = db.get(Owner, owner_id)
+        if owner is not None:
+            OWNER_CACHE.put(owner)
+    return owner
+
+
+def new_guest_key() -> str:
+    return secrets.token_urlsafe(24)
+
+
 def create_guest_owner(db: Session) -> Owner:
-    owner = Owner(kind="guest", guest_key=secrets.token_urlsafe(24))
-    db.add(owner)
-    db.commit()
+    owner = Owner(kind="guest", guest_key=new_guest_key())
+    with write_lock(db):
+        db.add(owner)
+        db.commit()
     return owner
 
 
@@ -134,7 +191,9 @@ def get_or_create_lti_owner(
         course.title = context_title
         changed = True
     if changed:
-        db.commit()
+        with write_lock(db):
+            db.commit()
+        OWNER_CACHE.forget(owner.id)
     return owner, course
 
 
@@ -259,8 +318,20 @@ def revoke_api_token(db: Session, prefix_or_id: str) -> ApiToken | None:
     return token
 
 
-def touch_token(db: Session, token: ApiToken, when: datetime | None = None) -> None:
-    token.last_used_at = when or utcnow()
+TOKEN_TOUCH_INTERVAL = timedelta(minutes=1)
+
+
+def touch_token(db: Session, token: ApiToken) -> None:
+    """Record use, at most once a minute per token (a write on every call would serialise all
+    autograder requests on the database's write lock)."""
+    now = utcnow()
+    last = token.last_used_at
+    if last is not None and last.tzinfo is None:
+        last = last.replace(tzinfo=now.tzinfo)
+    if last is None or now - last >= TOKEN_TOUCH_INTERVAL:
+        with write_lock(db):
+            token.last_used_at = now
+            db.commit()
 
 
 # ---- idempotency keys ---------------------------------------------------------------------
