@@ -14,13 +14,16 @@ import time
 
 from app.core.config import get_settings
 from app.lti.config import get_lti_settings
-from app.lti.keys import KeyStore, generate_private_pem, rotate_key_file
+from app.lti.keys import KeyStore, generate_private_pem, public_pem, rotate_key_file
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     sub = parser.add_subparsers(dest="action", required=True, metavar="ACTION")
     show = sub.add_parser("show", help="print the published JWKS and key roles")
     show.add_argument("--json", action="store_true")
+    show.add_argument("--pem", action="store_true",
+                      help="print the current public key as PEM (for LMSs that cannot fetch "
+                           "the keyset URL)")
     rot = sub.add_parser("rotate", help="next key becomes current; old key kept for the overlap")
     rot.add_argument("--overlap-days", type=float, default=None)
     sub.add_parser("generate", help="print a new RSA private key (PEM) for prod settings")
@@ -40,6 +43,10 @@ def run(args: argparse.Namespace) -> int:
     store = _store()
     if args.action == "show":
         ring = store.ring()
+        if args.pem:
+            assert ring.current.private_pem is not None
+            print(public_pem(ring.current.private_pem), end="")
+            return 0
         if args.json:
             print(json.dumps(ring.jwks(), indent=1))
             return 0

@@ -7,6 +7,7 @@ from fastapi import APIRouter, Request
 from fastapi.responses import JSONResponse, Response
 
 from app.deps import DbSession
+from app.lti.keys import public_pem
 from app.lti.platforms import list_platforms
 from app.lti.render import render
 from app.lti.runtime import get_runtime
@@ -41,7 +42,8 @@ async def tool_config_page(request: Request, db: DbSession) -> Response:
     base_url = rt.base_url(request)
     return render("config.html", title="LTI 1.3 tool configuration",
                   values=tool_values(base_url, rt.lti.tool_name), platforms=list_platforms(db),
-                  jwks=rt.keys.ring().jwks(), base_url=base_url)
+                  jwks=rt.keys.ring().jwks(), base_url=base_url,
+                  public_key=public_pem(rt.keys.ring().current.private_pem or ""))
 
 
 @router.get("/lti/config.json", include_in_schema=False)
