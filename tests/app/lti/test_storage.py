@@ -1,0 +1,96 @@
+"""pylti1p3's launch-data store on our database (default) and on Redis (SHIPLAB_REDIS_URL)."""
+
+from __future__ import annotations
+
+import time
+import uuid
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+from app.lti.storage import DbKvStore, KvLaunchDataStorage, KvStore, RedisKvStore
+from app.store.db import get_session_factory, migrate
+
+REDIS_URL = "redis://127.0.0.1:6379/15"
+
+
+def _redis_up() -> bool:
+    try:
+        import redis
+
+        return bool(redis.Redis.from_url(REDIS_URL, socket_connect_timeout=0.5).ping())
+    except Exception:  # noqa: BLE001
+        return False
+
+
+@pytest.fixture(params=["db", "redis"])
+def store(request: pytest.FixtureRequest, tmp_path: Path) -> Iterator[KvStore]:
+    if request.param == "redis":
+        if not _redis_up():
+            pytest.skip("no Redis at 127.0.0.1:6379")
+        yield RedisKvStore(REDIS_URL)
+        return
+    url = f"sqlite:///{tmp_path / 'kv.db'}"
+    migrate(url)
+    yield DbKvStore(get_session_factory(url))
+
+
+def test_values_round_trip_expire_and_delete(store: KvStore) -> None:
+    key = f"k-{uuid.uuid4().hex}"
+    assert store.get(key) is None and not store.exists(key)
+    store.set(key, {"claims": {"sub": "u1"}, "n": [1, 2]}, ttl_s=60)
+    assert store.get(key) == {"claims": {"sub": "u1"}, "n": [1, 2]} and store.exists(key)
+    store.set(key, "replaced", ttl_s=60)
+    assert store.get(key) == "replaced"
+    store.delete(key)
+    assert store.get(key) is None
+    store.set(key, True, ttl_s=1)
+    time.sleep(1.2)
+    assert store.get(key) is None and not store.exists(key)
+
+
+def test_pylti1p3_launch_storage_needs_no_session_cookie(store: KvStore) -> None:
+    storage = KvLaunchDataStorage(store)
+    assert not storage.get_session_cookie_name()  # no per-browser cookie namespace
+    launch_id = f"lti1p3-launch-{uuid.uuid4()}"
+    storage.set_value(launch_id, {"iss": "https://lms.example"}, exp=30)
+    assert storage.check_value(launch_id)
+    assert KvLaunchDataStorage(store).get_value(launch_id) == {"iss": "https://lms.example"}
+    storage.remove_value(launch_id)
+    assert not storage.check_value(launch_id)
+
+
+def test_a_tool_configured_with_redis_keeps_launch_data_there(tmp_path: Path) -> None:
+    """A live tool with SHIPLAB_REDIS_URL: Deep Linking restores the launch from Redis."""
+    if not _redis_up():
+        pytest.skip("no Redis at 127.0.0.1:6379")
+    import redis
+
+    from tests.app.lti.flow import Browser, launch, shiplab, token_of
+    from tests.support.lti_platform import INSTRUCTOR, LaunchSpec, TestPlatform
+    from tests.support.server import LiveServer
+
+    tool = LiveServer(data_dir=tmp_path / "var", env={"SHIPLAB_REDIS_URL": REDIS_URL})
+    platform = TestPlatform()
+    platform.set_tool(tool.url)
+    platform.start()
+    tool.start()
+    try:
+        assert shiplab(tool, "platforms", "add", *platform.cli_args()).returncode == 0
+        teacher = Browser()
+        answer = launch(teacher, platform, LaunchSpec(
+            user_id="redis-teacher", roles=[INSTRUCTOR], deep_link=True))
+        assert answer.status_code == 303, answer.text
+        client = redis.Redis.from_url(REDIS_URL)
+        keys = [k.decode() for k in client.keys(f"{RedisKvStore.PREFIX}*lti1p3-launch-*")]
+        assert keys, "the launch data should be in Redis"
+        picker = teacher.get(answer.headers["location"])
+        assert picker.status_code == 200 and "paper-turning-circle" in picker.text
+        for key in keys:  # the launch is gone from Redis: the picker can no longer restore it
+            client.delete(key)
+        gone = teacher.get(f"{tool.url}/lti/deep-link?lt={token_of(answer.headers['location'])}")
+        assert gone.status_code == 401 and "expired" in gone.text
+    finally:
+        tool.stop()
+        platform.stop()
