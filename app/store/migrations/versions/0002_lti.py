@@ -1,4 +1,4 @@
-"""lti tables: platforms, deployments, login states (nonces), used tokens, kv, links, attempts, outbox
+"""lti tables: platforms, deployments, login states, used tokens, kv, links, attempts, outbox
 
 Revision ID: 0002_lti
 Revises: 0001_core
