@@ -6,6 +6,8 @@ import re
 import time
 from typing import Any
 
+import pytest
+
 from tests.app.lti.flow import Browser, Pair, form_fields, launch, token_of
 from tests.support.lti_platform import INSTRUCTOR, LEARNER, LaunchSpec, Member
 
@@ -147,6 +149,11 @@ def test_outbox_retries_until_the_lms_is_back_and_shows_status(pair: Pair) -> No
     retried = teacher.post(f"{pair.tool.url}{retry_path}?lt={token_of(dash_url)}")
     assert retried.status_code == 303
     score = wait_for(lambda: [s for s in platform.scores if s["userId"] == "outbox-student"])
-    assert score[0]["scoreGiven"] in (0.0, 100.0)
+    # the posted score is the graded attempt's score on this link's scale (100)
+    from app.grading import Submission, get_assignment, grade
+
+    expected = grade(get_assignment("rudder-area-design-td4l"),  # type: ignore[arg-type]
+                     Submission(design={"ship.rudder_area_m2": 20.0})).score
+    assert score[0]["scoreGiven"] == pytest.approx(expected * 100, abs=1e-3)
     page = wait_for(lambda: (lambda p: p if "outbox-sent" in p.text else None)(
         teacher.get(dash_url)))

@@ -6,6 +6,7 @@ import time
 
 import httpx
 
+from app.grading import Submission, get_assignment, grade
 from tests.app.lti.flow import Browser, Pair, launch, token_of
 from tests.support.lti_platform import INSTRUCTOR, LEARNER, LaunchSpec
 
@@ -59,10 +60,16 @@ def test_student_launch_run_grade_and_score_reaches_platform(pair: Pair) -> None
     submitted = browser.post(f"{tool.url}/lti/assignment?lt={token}", data=form)
     assert submitted.status_code == 303, submitted.text
     feedback = browser.follow(submitted)
-    assert "Attempt 1" in feedback.text and "67 %" in feedback.text
+    # the same submission graded here, independently of the tool process
+    expected = grade(get_assignment("paper-turning-circle"),  # type: ignore[arg-type]
+                     Submission(answers={k.split(".", 1)[1]: float(v) for k, v in form.items()}))
+    assert 0 < expected.score < 1  # two answers right, the tactical diameter wrong
+    assert "Attempt 1" in feedback.text and f"{expected.score * 100:.0f} %" in feedback.text
+    assert "tactical" in feedback.text.lower()
 
     score = wait_for(lambda: [s for s in platform.scores if s["userId"] == "stud-e2e"])
-    assert score[0]["scoreGiven"] == 6.6667 and score[0]["scoreMaximum"] == 10
+    assert score[0]["scoreGiven"] == round(expected.score * 10, 4)
+    assert score[0]["scoreMaximum"] == 10
     assert score[0]["gradingProgress"] == "FullyGraded"
     assert score[0]["activityProgress"] == "Submitted"
     assert score[0]["lineitem"] == platform.lineitem_for_link("link-e2e")["id"]
@@ -77,4 +84,4 @@ def test_student_launch_run_grade_and_score_reaches_platform(pair: Pair) -> None
     assert "Ada Student" in dashboard.text and "sent" in dashboard.text
     teacher_token = token_of(answer.headers["location"])
     csv_text = teacher.get(f"{tool.url}/lti/dashboard.csv?lt={teacher_token}")
-    assert "stud-e2e" in csv_text.text and "66.7" in csv_text.text
+    assert "stud-e2e" in csv_text.text and f"{expected.score * 100:.1f}" in csv_text.text
