@@ -105,11 +105,46 @@ def token_of(location: str) -> str:
     return parse_qs(urlparse(location).query)["lt"][0]
 
 
+def cli_env(server: LiveServer) -> dict[str, str]:
+    return {"SHIPLAB_DATA_DIR": str(server.data_dir),
+            "SHIPLAB_DATABASE_URL": f"sqlite:///{server.data_dir / 'shiplab.db'}", **server.env}
+
+
+def shiplab_in_process(server: LiveServer, *args: str) -> subprocess.CompletedProcess[str]:
+    """``shiplab ARGS`` through ``app.cli.main`` in this process, against the server's database
+    and data dir (same code path as the console script, without a Python start-up per call)."""
+    import contextlib
+    import io
+
+    from app.cli import main
+    from app.core.config import get_settings
+    from app.lti.config import get_lti_settings
+
+    saved = {k: os.environ.get(k) for k in cli_env(server)}
+    out, err = io.StringIO(), io.StringIO()
+    try:
+        os.environ.update(cli_env(server))
+        get_settings.cache_clear()
+        get_lti_settings.cache_clear()
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                code = main(list(args))
+            except SystemExit as exc:
+                code = int(exc.code or 0)
+    finally:
+        for key, value in saved.items():
+            if value is None:
+                os.environ.pop(key, None)
+            else:
+                os.environ[key] = value
+        get_settings.cache_clear()
+        get_lti_settings.cache_clear()
+    return subprocess.CompletedProcess(list(args), code, out.getvalue(), err.getvalue())
+
+
 def shiplab(server: LiveServer, *args: str) -> subprocess.CompletedProcess[str]:
     env = dict(os.environ)
-    env.update({"SHIPLAB_DATA_DIR": str(server.data_dir),
-                "SHIPLAB_DATABASE_URL": f"sqlite:///{server.data_dir / 'shiplab.db'}",
-                **server.env})
+    env.update(cli_env(server))
     return subprocess.run([sys.executable, "-m", "app.cli", *args], env=env, text=True,
                           capture_output=True, timeout=60, cwd=Path(__file__).parents[3])
 

@@ -9,7 +9,7 @@ import time
 import httpx
 import pytest
 
-from tests.app.lti.flow import Browser, Pair, launch, shiplab
+from tests.app.lti.flow import Browser, Pair, launch, shiplab, shiplab_in_process
 from tests.support.lti_platform import LEARNER, TOOL_CONF, LaunchSpec, TestPlatform
 from tests.support.server import LiveServer
 
@@ -52,7 +52,7 @@ def test_dynamic_registration_then_launch(bare_pair: Pair) -> None:
     assert {m["type"] for m in body[TOOL_CONF]["messages"]} == {
         "LtiResourceLinkRequest", "LtiDeepLinkingRequest"}
 
-    listed = json.loads(shiplab(tool, "platforms", "list", "--json").stdout)
+    listed = json.loads(shiplab_in_process(tool, "platforms", "list", "--json").stdout)
     assert [(p["client_id"], p["deployment_ids"]) for p in listed
             if p["issuer"] == platform.issuer] == [(platform.client_id, [platform.deployment_id])]
     answer = launch(Browser(), platform, LaunchSpec("dr-student", [LEARNER]))
@@ -75,17 +75,19 @@ def test_platforms_cli_takes_effect_on_a_running_server(bare_pair: Pair) -> None
 
         assert shiplab(tool, "platforms", "add", *first.cli_args()).returncode == 0
         args = second.cli_args() + ["--deployment-id", "dep-b", "--name", "Second LMS"]
-        added = shiplab(tool, "platforms", "add", *args)
+        added = shiplab_in_process(tool, "platforms", "add", *args)
         assert added.returncode == 0, added.stderr
         assert eventually(lambda: launch(Browser(), first, LaunchSpec("cli-1", [LEARNER]))
                           .status_code == 303)
-        assert launch(Browser(), second, LaunchSpec("cli-2", [LEARNER])).status_code == 303
+        # (the second add may have landed just after a cache refresh: allow one more refresh)
+        assert eventually(lambda: launch(Browser(), second, LaunchSpec("cli-2", [LEARNER]))
+                          .status_code == 303)
         second.deployment_id = "dep-b"
         assert launch(Browser(), second, LaunchSpec("cli-3", [LEARNER])).status_code == 303
-        listing = shiplab(tool, "platforms", "list").stdout
+        listing = shiplab_in_process(tool, "platforms", "list").stdout
         assert "second-client" in listing and "dep-a,dep-b" in listing
 
-        removed = shiplab(tool, "platforms", "remove", "--issuer", second.issuer,
+        removed = shiplab_in_process(tool, "platforms", "remove", "--issuer", second.issuer,
                           "--deployment-id", "dep-b")
         assert removed.returncode == 0
         def dep_b_refused() -> bool:
@@ -95,7 +97,8 @@ def test_platforms_cli_takes_effect_on_a_running_server(bare_pair: Pair) -> None
         second.deployment_id = "dep-a"
         assert launch(Browser(), second, LaunchSpec("cli-5", [LEARNER])).status_code == 303
 
-        bad = shiplab(tool, "platforms", "add", "--issuer", "not a url", "--client-id", "c",
+        bad = shiplab_in_process(tool, "platforms", "add", "--issuer", "not a url",
+                                 "--client-id", "c",
                       "--deployment-id", "d", "--auth-login-url", "x", "--auth-token-url", "y",
                       "--key-set-url", "z")
         assert bad.returncode == 2 and "absolute http(s) URL" in bad.stdout
@@ -107,7 +110,7 @@ def test_key_rotation_keeps_previous_key_for_the_overlap(bare_pair: Pair) -> Non
     tool, platform = bare_pair.tool, bare_pair.platform
     before = httpx.get(f"{tool.url}/.well-known/jwks.json").json()["keys"]
     assert len(before) == 2 and all(k["kid"] and k["alg"] == "RS256" for k in before)
-    shown = shiplab(tool, "keys", "show").stdout.split("\n")
+    shown = shiplab_in_process(tool, "keys", "show").stdout.split("\n")
     current_kid = next(line.split()[1] for line in shown if line.startswith("current"))
     next_kid = next(line.split()[1] for line in shown if line.startswith("next"))
 
@@ -121,7 +124,7 @@ def test_key_rotation_keeps_previous_key_for_the_overlap(bare_pair: Pair) -> Non
     assert roles["current"] == next_kid and roles["previous"] == current_kid
 
     # the platform verifies the tool's client assertion (now signed by the new key): AGS works
-    assert shiplab(tool, "platforms", "add", *platform.cli_args()).returncode == 0
+    assert shiplab_in_process(tool, "platforms", "add", *platform.cli_args()).returncode == 0
     platform.add_lineitem("course-1", {"label": "Rot", "scoreMaximum": 1,
                                        "resourceLinkId": "rot-link"})
     browser = Browser()
@@ -136,7 +139,7 @@ def test_key_rotation_keeps_previous_key_for_the_overlap(bare_pair: Pair) -> Non
 
     # rotating with no overlap: the key retired now leaves the JWKS at once, the key retired by
     # the first rotation stays until its own overlap (1 day) ends
-    assert shiplab(tool, "keys", "rotate", "--overlap-days", "0").returncode == 0
+    assert shiplab_in_process(tool, "keys", "rotate", "--overlap-days", "0").returncode == 0
     final = [k["kid"] for k in httpx.get(f"{tool.url}/.well-known/jwks.json").json()["keys"]]
     # (a running server follows the key file: no restart)
     assert next_kid not in final and current_kid in final and len(final) == 3
