@@ -23,6 +23,7 @@ TOKEN_HEADER = "x-shiplab-launch"
 TOKEN_COOKIE = "shiplab_lt"
 SALT = "shiplab.lti.launch-token.v1"
 SCRIPT_PATH = "/lti/static/launch-token.js"
+LAUNCH_PATHS = ("/lti/login", "/lti/launch", "/lti/register")
 
 
 @dataclass(frozen=True)
@@ -89,6 +90,10 @@ class LaunchTokenMiddleware:
         if scope["type"] != "http":
             await self.app(scope, receive, send)
             return
+        if scope.get("path", "").startswith(LAUNCH_PATHS):
+            # A launch opens a new session; an older token (cookie) must not leak into it.
+            await self.app(scope, receive, send)
+            return
         token = _token_from_scope(scope)
         session = self.tokens.read(token)
         if session is None:
@@ -130,7 +135,9 @@ class _Rewriter:
         if message["type"] == "http.response.start":
             headers = MutableHeaders(scope=message)
             location = headers.get("location")
-            if location and self._same_origin(location):
+            has_token = location and TOKEN_PARAM in dict(
+                parse_qsl(urlsplit(location).query, keep_blank_values=True))
+            if location and self._same_origin(location) and not has_token:
                 headers["location"] = add_token(location, self.token)
             self.html = headers.get("content-type", "").startswith("text/html")
             if not self.html:

@@ -157,3 +157,34 @@ def test_outbox_retries_until_the_lms_is_back_and_shows_status(pair: Pair) -> No
     assert score[0]["scoreGiven"] == pytest.approx(expected * 100, abs=1e-3)
     page = wait_for(lambda: (lambda p: p if "outbox-sent" in p.text else None)(
         teacher.get(dash_url)))
+
+
+def test_due_date_from_the_lms_closes_the_assignment(pair: Pair) -> None:
+    student = Browser()
+    spec = LaunchSpec(user_id="late-student", roles=[LEARNER], resource_link_id="due-link",
+                      custom={"shiplab_assignment": "paper-turning-circle",
+                              "due_at": "2020-01-01T12:00:00Z"})
+    answer = launch(student, pair.platform, spec)
+    page = student.get(answer.headers["location"])
+    assert "Due 2020-01-01 12:00 UTC" in page.text and 'id="attempts-closed"' in page.text
+    late = student.post(f"{pair.tool.url}/lti/assignment?lt={token_of(answer.headers['location'])}",
+                        data={"answer.advance_m": "1", "answer.transfer_m": "1",
+                              "answer.tactical_diameter_m": "1"})
+    assert late.status_code == 409 and "due date" in late.text
+    # an unresolved substitution variable (no due date in the LMS) leaves the link open; the
+    # same browser (still holding the first launch's cookie) gets the new link's session
+
+    open_spec = LaunchSpec(user_id="late-student", roles=[LEARNER], resource_link_id="open-link",
+                           custom={"shiplab_assignment": "paper-turning-circle",
+                                   "due_at": "$ResourceLink.submission.endDateTime"})
+    answer = launch(student, pair.platform, open_spec)
+    reopened = student.get(answer.headers["location"]).text
+    assert 'id="attempt-form"' in reopened, reopened.split("<main")[1][300:2000]
+
+
+def test_registered_platform_may_frame_the_lab(pair: Pair) -> None:
+    import httpx
+
+    csp = httpx.get(f"{pair.tool.url}/").headers["content-security-policy"]
+    frame_ancestors = next(d for d in csp.split(";") if "frame-ancestors" in d)
+    assert pair.platform.url in frame_ancestors.split()

@@ -171,6 +171,7 @@ def test_login_refuses_unknown_platform_and_foreign_target(pair: Pair) -> None:
     base = {"iss": pair.platform.issuer, "login_hint": "u", "client_id": pair.platform.client_id,
             "target_link_uri": f"{pair.tool.url}/lti/launch"}
     assert browser.get(f"{pair.tool.url}/lti/login", params=base).status_code == 302
+    assert browser.post(f"{pair.tool.url}/lti/login", data=base).status_code == 302
     for bad in ({"iss": "http://unknown.example"}, {"client_id": "nope"},
                 {"target_link_uri": "http://evil.example/lti/launch"},
                 {"target_link_uri": pair.tool.url.replace("127.0.0.1", "localhost") + "/x"},

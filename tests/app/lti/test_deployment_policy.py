@@ -1,0 +1,35 @@
+"""SHIPLAB_LTI_UNKNOWN_DEPLOYMENT=accept: a new deployment of a known platform is registered on
+its first launch (the default, reject, is in the hostile suite)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from tests.app.lti.flow import Browser, launch, shiplab_in_process
+from tests.support.lti_platform import LEARNER, LaunchSpec, TestPlatform
+from tests.support.server import LiveServer
+
+
+def test_accept_policy_registers_new_deployments_of_known_platforms(tmp_path: Path) -> None:
+    tool = LiveServer(data_dir=tmp_path / "var", env={"SHIPLAB_LTI_UNKNOWN_DEPLOYMENT": "accept"})
+    platform = TestPlatform()
+    platform.set_tool(tool.url)
+    platform.start()
+    tool.start()
+    try:
+        assert shiplab_in_process(tool, "platforms", "add", *platform.cli_args()).returncode == 0
+        platform.deployment_id = "deployment-created-later"
+        answer = launch(Browser(), platform, LaunchSpec("acc-1", [LEARNER]))
+        assert answer.status_code == 303, answer.text
+        listed = json.loads(shiplab_in_process(tool, "platforms", "list", "--json").stdout)
+        assert listed[0]["deployment_ids"] == ["deployment-1", "deployment-created-later"]
+        # an unknown client id of the same issuer is still refused: the policy covers deployments
+        browser = Browser()
+        refused = browser.get(f"{tool.url}/lti/login", params={
+            "iss": platform.issuer, "client_id": "not-registered", "login_hint": "x",
+            "target_link_uri": f"{tool.url}/lti/launch"})
+        assert refused.status_code == 403
+    finally:
+        tool.stop()
+        platform.stop()
