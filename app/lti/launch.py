@@ -19,6 +19,7 @@ Everything in this module is synchronous and runs in a worker thread.
 from __future__ import annotations
 
 import hashlib
+import logging
 import secrets
 from dataclasses import dataclass
 from datetime import UTC, datetime, timedelta
@@ -51,6 +52,7 @@ REQUIRED_CLAIMS = ("iss", "aud", "sub", "exp", "iat", "nonce", DEPLOYMENT_ID, ME
 LOGIN_PARAMS = ("iss", "login_hint", "target_link_uri", "lti_message_hint", "lti_deployment_id",
                 "client_id", "lti_storage_target")
 LAUNCH_DATA_TTL_S = 8 * 3600
+log = logging.getLogger("shiplab.lti.launch")
 
 
 class LaunchRefused(Exception):
@@ -136,7 +138,7 @@ def login(rt: LtiRuntime, req: LtiRequest, base_url: str, *, framed: bool) -> Lo
                            check_cookies_html=oidc.redirect(f"{base_url}/lti/launch"))
     try:
         redirect = oidc.get_redirect_object(f"{base_url}/lti/launch")
-    except OIDCException as exc:
+    except (OIDCException, LtiException) as exc:
         raise LaunchRefused(str(exc)) from exc
     auth_url = redirect.get_redirect_url()
     query = parse_qs(urlparse(auth_url).query)
@@ -347,6 +349,9 @@ def validate_launch(rt: LtiRuntime, req: LtiRequest, base_url: str) -> ShipLabMe
         message = str(exc)
         status = 401 if "public key" in message or "decode" in message else 400
         raise LaunchRefused(f"launch refused: {message}", status) from exc
+    except Exception as exc:  # noqa: BLE001 - malformed input must never become a 500
+        log.warning("launch refused on unexpected input: %r", exc)
+        raise LaunchRefused("launch refused: malformed id_token or claims") from exc
     return launch
 
 

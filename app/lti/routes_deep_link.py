@@ -47,11 +47,12 @@ async def deep_link_picker(request: Request, session: InstructorLaunch) -> Respo
 @router.post("/lti/deep-link", include_in_schema=False)
 async def deep_link_response(
     request: Request, session: InstructorLaunch,
-    assignment: Annotated[list[str], Form()],
+    assignment: Annotated[list[str] | None, Form()] = None,
     policy: Annotated[str, Form()] = "best",
     max_attempts: Annotated[str, Form()] = "",
     score_maximum: Annotated[str, Form()] = "100",
 ) -> Response:
+    assignment = assignment or []
     known = {a.id: a for a in list_assignments()}
     chosen = [known[a] for a in assignment if a in known]
     errors = []

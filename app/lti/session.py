@@ -65,7 +65,15 @@ def add_token(url: str, token: str) -> str:
     return urlunsplit(parts._replace(query=urlencode(query)))
 
 
+SAFE_METHODS = ("GET", "HEAD", "OPTIONS")
+
+
 def _token_from_scope(scope: Scope) -> str | None:
+    """The token from the query string or header; from the cookie only for safe methods.
+
+    The cookie is ``SameSite=None`` (it must work in the LMS frame), so a cross-site form could
+    make the browser send it: a state-changing request has to name its token explicitly (our
+    forms carry it in their action URL, fetches in the header), which another site cannot."""
     for key, value in parse_qsl(scope.get("query_string", b"").decode("latin-1")):
         if key == TOKEN_PARAM:
             return value
@@ -78,7 +86,7 @@ def _token_from_scope(scope: Scope) -> str | None:
                 key, _, val = part.strip().partition("=")
                 if key == TOKEN_COOKIE:
                     cookie_token = val
-    return cookie_token
+    return cookie_token if scope.get("method", "GET") in SAFE_METHODS else None
 
 
 class LaunchTokenMiddleware:

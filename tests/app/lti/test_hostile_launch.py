@@ -178,3 +178,28 @@ def test_login_refuses_unknown_platform_and_foreign_target(pair: Pair) -> None:
                 {"lti_deployment_id": "rogue"}, {"login_hint": ""}):
         answer = browser.get(f"{pair.tool.url}/lti/login", params={**base, **bad})
         assert 400 <= answer.status_code < 500, bad
+
+
+def test_malformed_id_tokens_never_cause_a_server_error(pair: Pair) -> None:
+    browser, step, _ = start(pair, "hostile-malformed")
+    for token in ("x.y.z", f"{b64({'alg': 'RS256'})}.{b64({'iss': 1})}.sig",
+                  "W10.W10.W10",  # header and body are JSON lists
+                  f"{b64({'alg': 'RS256', 'kid': 'k'})}.bm90LWpzb24.sig"):
+        answer = browser.post(f"{pair.tool.url}/lti/launch",
+                              data={"id_token": token, "state": step.state})
+        assert 400 <= answer.status_code < 500, (token, answer.status_code)
+
+
+def test_session_cookie_alone_cannot_make_a_cross_site_post(pair: Pair) -> None:
+    """The partitioned launch cookie is SameSite=None: POSTs must carry the token explicitly."""
+    browser = Browser()
+    spec = LaunchSpec(user_id="csrf-student", roles=[LEARNER], resource_link_id="csrf-link",
+                      custom={"shiplab_assignment": "rudder-area-design-td4l"})
+    from tests.app.lti.flow import launch
+
+    answer = launch(browser, pair.platform, spec)
+    assert answer.status_code == 303
+    assert browser.get(f"{pair.tool.url}/lti/assignment").status_code == 200  # cookie, GET
+    forged = browser.post(f"{pair.tool.url}/lti/assignment",
+                          data={"design.ship.rudder_area_m2": "9"})
+    assert forged.status_code == 401
