@@ -11,7 +11,7 @@ from collections.abc import Iterator
 
 import pytest
 
-from tests.app.lti.flow import Pair, shiplab
+from tests.app.lti.flow import START_TIMEOUT_S, Pair, shiplab
 from tests.support.lti_platform import TestPlatform
 from tests.support.server import LiveServer
 
@@ -23,7 +23,7 @@ FAST_OUTBOX = {"SHIPLAB_LTI_OUTBOX_RETRY_BASE_S": "0.2", "SHIPLAB_LTI_OUTBOX_MAX
 @pytest.fixture(scope="session")
 def tool(tmp_path_factory: pytest.TempPathFactory) -> Iterator[LiveServer]:
     server = LiveServer(data_dir=tmp_path_factory.mktemp("lti") / "var", env=dict(FAST_OUTBOX))
-    server.start()
+    server.start(timeout_s=START_TIMEOUT_S)
     try:
         yield server
     finally:

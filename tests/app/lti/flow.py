@@ -21,6 +21,8 @@ import httpx
 from tests.support.lti_platform import LaunchSpec, TestPlatform
 from tests.support.server import LiveServer
 
+# Generous: on a loaded CI machine (2 shared cores) a server start can take tens of seconds.
+START_TIMEOUT_S = 120.0
 INPUT_RE = re.compile(r'<input[^>]*name="([^"]+)"[^>]*value="([^"]*)"', re.I)
 FORM_RE = re.compile(r'<form[^>]*action="([^"]+)"', re.I)
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from tests.app.lti.flow import Browser, launch, shiplab_in_process
+from tests.app.lti.flow import START_TIMEOUT_S, Browser, launch, shiplab_in_process
 from tests.support.lti_platform import LEARNER, LaunchSpec, TestPlatform
 from tests.support.server import LiveServer
 
@@ -16,7 +16,7 @@ def test_accept_policy_registers_new_deployments_of_known_platforms(tmp_path: Pa
     platform = TestPlatform()
     platform.set_tool(tool.url)
     platform.start()
-    tool.start()
+    tool.start(timeout_s=START_TIMEOUT_S)
     try:
         assert shiplab_in_process(tool, "platforms", "add", *platform.cli_args()).returncode == 0
         platform.deployment_id = "deployment-created-later"

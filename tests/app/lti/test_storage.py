@@ -67,7 +67,7 @@ def test_a_tool_configured_with_redis_keeps_launch_data_there(tmp_path: Path) ->
         pytest.skip("no Redis at 127.0.0.1:6379")
     import redis
 
-    from tests.app.lti.flow import Browser, launch, shiplab, token_of
+    from tests.app.lti.flow import START_TIMEOUT_S, Browser, launch, shiplab, token_of
     from tests.support.lti_platform import INSTRUCTOR, LaunchSpec, TestPlatform
     from tests.support.server import LiveServer
 
@@ -75,7 +75,7 @@ def test_a_tool_configured_with_redis_keeps_launch_data_there(tmp_path: Path) ->
     platform = TestPlatform()
     platform.set_tool(tool.url)
     platform.start()
-    tool.start()
+    tool.start(timeout_s=START_TIMEOUT_S)
     try:
         assert shiplab(tool, "platforms", "add", *platform.cli_args()).returncode == 0
         teacher = Browser()
