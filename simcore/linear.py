@@ -257,7 +257,6 @@ class Piecewise:
         self.system = system
         self.rows: list[tuple[str, tuple[tuple[float, ...], ...]]] = []
         self.starts: list[float] = []
-        self._coef: list[FloatArray] | None = None
 
     # -- construction ----------------------------------------------------------------------
     def add_piece(self, t0: float, v0: float, r0: float, psi0: float,
@@ -304,7 +303,6 @@ class Piecewise:
     def _append(self, t0: float, kind: str, rows: tuple[tuple[float, ...], ...]) -> None:
         self.rows.append((kind, rows))
         self.starts.append(t0)
-        self._coef = None
 
     def continue_with(self, t0: float, delta0: float, rate: float) -> None:
         """Start a new piece at t0 from the exact state there (later pieces are dropped)."""
@@ -312,7 +310,6 @@ class Piecewise:
         while self.starts and self.starts[-1] >= t0:
             self.starts.pop()
             self.rows.pop()
-            self._coef = None
         self.add_piece(t0, v, r, psi, delta0, rate)
 
     # -- scalar evaluation (root finding) ---------------------------------------------------
@@ -360,34 +357,34 @@ class Piecewise:
                 sy.a10 * v + sy.a11 * r + sy.b1 * delta)
 
     # -- vector evaluation (series, quadrature) ---------------------------------------------
-    @property
-    def coefficients(self) -> list[FloatArray]:
-        """Per piece, the matrix mapping the basis functions to (v', r', psi, delta)."""
-        if self._coef is None or len(self._coef) != len(self.rows):
-            self._coef = [np.array(rows) for _, rows in self.rows]
-        return self._coef
-
     def _piece_values(self, j: int, t: FloatArray) -> FloatArray:
+        # Elementwise arithmetic, not matmul: BLAS may start threads for these thin products,
+        # which on a busy machine costs far more than the arithmetic itself.
         tau = t - self.starts[j]
         sy = self.system
         c, s = sy.cs(tau)
-        if self.rows[j][0] == "putzer":
-            basis = np.empty((5, tau.size))
-            basis[0] = 1.0
-            basis[1] = tau
-            np.multiply(tau, tau, out=basis[2])
-            basis[3] = c
-            basis[4] = s
+        kind, (rv, rr, rp, rd) = self.rows[j]
+        out = np.empty((4, tau.size))
+        if kind == "putzer":
+            out[0] = rv[0] + rv[1] * tau + rv[3] * c + rv[4] * s
+            out[1] = rr[0] + rr[1] * tau + rr[3] * c + rr[4] * s
+            out[2] = rp[0] + (rp[1] + rp[2] * tau) * tau + rp[3] * c + rp[4] * s
         else:
             a1, a2, a3 = phi123(sy.lam1 * tau)
             b1, b2, b3 = phi123(sy.lam2 * tau)
             inv = 1.0 / (sy.lam1 - sy.lam2)
             t2 = tau * tau
             t3 = t2 * tau
-            basis = np.stack([np.ones_like(tau), tau, c, s, 0.5 * tau * (a1 + b1),
-                              tau * (a1 - b1) * inv, 0.5 * t2 * (a2 + b2), t2 * (a2 - b2) * inv,
-                              0.5 * t3 * (a3 + b3), t3 * (a3 - b3) * inv])
-        out: FloatArray = self.coefficients[j] @ basis
+            basis = (np.ones_like(tau), tau, c, s, 0.5 * tau * (a1 + b1), tau * (a1 - b1) * inv,
+                     0.5 * t2 * (a2 + b2), t2 * (a2 - b2) * inv, 0.5 * t3 * (a3 + b3),
+                     t3 * (a3 - b3) * inv)
+            for row, coef in enumerate((rv, rr, rp)):
+                acc = np.zeros_like(tau)
+                for cf, fn in zip(coef, basis, strict=True):
+                    if cf != 0.0:
+                        acc += cf * fn
+                out[row] = acc
+        out[3] = rd[0] + rd[1] * tau
         return out
 
     def evaluate(self, t: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:

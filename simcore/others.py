@@ -27,7 +27,7 @@ def path_length(pw: Piecewise, t_end: float, rate_scale: float) -> float:
     nodes = (0.5 * (edges[1:] + edges[:-1]))[:, None] + half[:, None] * xi
     v = pw.evaluate(nodes)[0]
     speed = pw.system.speed_m_s * np.sqrt(1.0 + v * v)
-    return float(np.sum((speed @ w) * half))
+    return float(np.sum((speed * w).sum(axis=1) * half))
 
 
 def initial_turning(system: LinearSystem, man: Manoeuvre, output: OutputOptions) -> RunResult:

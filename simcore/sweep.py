@@ -167,10 +167,11 @@ def _vectorised(system: LinearSystem, angles: FloatArray) -> dict[str, FloatArra
     v = delta * v1
     cp, sp = np.cos(psi), np.sin(psi)
     y_rate = speed * (sp + v * cp)
-    x_cum = np.concatenate((np.zeros((angles.size, 1)),
-                            np.cumsum(((speed * (cp - v * sp)) @ w) * half, axis=1)), axis=1)
-    y_cum = np.concatenate((np.zeros((angles.size, 1)), np.cumsum((y_rate @ w) * half, axis=1)),
-                           axis=1)
+    zero = np.zeros((angles.size, 1))
+    x_panels = ((speed * (cp - v * sp)) * w).sum(axis=2) * half
+    y_panels = (y_rate * w).sum(axis=2) * half
+    x_cum = np.concatenate((zero, np.cumsum(x_panels, axis=1)), axis=1)
+    y_cum = np.concatenate((zero, np.cumsum(y_panels, axis=1)), axis=1)
     col90, col180 = where[:, 1], where[:, 2]
     rows = np.arange(angles.size)
     x90, y90 = x_cum[rows, col90], y_cum[rows, col90]
@@ -225,7 +226,7 @@ def _extremes(unit: Piecewise, nodes: FloatArray, y_rate: FloatArray, edges: Flo
     qn = (start + half)[:, None] + half[:, None] * xi
     v1, _, p1, _ = unit.evaluate(qn)
     psi, v = d[:, None] * p1, d[:, None] * v1
-    y_root = y_cum[row, j] + ((speed * (np.sin(psi) + v * np.cos(psi))) @ w) * half
+    y_root = y_cum[row, j] + ((speed * (np.sin(psi) + v * np.cos(psi))) * w).sum(axis=1) * half
     np.maximum.at(y_max, row, y_root)
     np.minimum.at(y_min, row, y_root)
     return y_max, y_min

@@ -81,7 +81,7 @@ def integrate_track(pw: Piecewise, boundaries: FloatArray, rate: float) -> Track
     rate_c = _track_rate(pw, nodes)
     fine_xy = np.empty(fine.size, dtype=np.complex128)
     fine_xy[0] = 0.0
-    np.cumsum((rate_c @ wts) * half, out=fine_xy[1:])
+    np.cumsum((rate_c * wts).sum(axis=1) * half, out=fine_xy[1:])
     xy = fine_xy[::m] if m > 1 else fine_xy
     return TrackIntegral(xy.real, xy.imag, nodes.ravel(), rate_c.imag.ravel(), fine, fine_xy, n)
 
@@ -94,7 +94,8 @@ def position_at(pw: Piecewise, track: TrackIntegral, times: FloatArray) -> NDArr
     xi, wts = _RULES[track.order]
     half = 0.5 * (times - a)
     nodes = (a + half)[:, None] + half[:, None] * xi
-    out: NDArray[np.complex128] = track.fine_xy[j] + (_track_rate(pw, nodes) @ wts) * half
+    out: NDArray[np.complex128] = (track.fine_xy[j]
+                                   + (_track_rate(pw, nodes) * wts).sum(axis=1) * half)
     return out
 
 
