@@ -11,7 +11,7 @@ from numpy.typing import NDArray
 from .linear import FloatArray, Piecewise
 from .request import OutputOptions
 from .series import sample_times
-from .trajectory import TrackIntegral, integrate_track, position_at, y_rate_roots
+from .trajectory import TrackIntegral, integrate_track, y_at_scalar, y_rate_roots
 
 IntArray = NDArray[np.intp]
 RAD = math.pi / 180.0
@@ -60,18 +60,21 @@ def finish(pw: Piecewise, t_end: float, events: dict[str, float],
         boundaries, idx = merge_times(t_series, inside)
     else:
         boundaries, idx = t_series, None
-    v_b, r_b, psi_b, delta_b = pw.evaluate(boundaries)
     sy = pw.system
-    peak_v = float(abs(v_b).max())
-    peak_r = float(abs(r_b).max())
-    track = integrate_track(pw, boundaries, max(sy.rate_scale, peak_r * sy.k))
-    roots = y_rate_roots(pw, track)
     names = [name for name, t in events.items() if 0.0 <= t <= t_end]
-    times = [events[name] for name in names] + roots
-    xy = position_at(pw, track, np.asarray(times)).tolist() if times else []
-    positions = {name: (p.real, p.imag) for name, p in zip(names, xy, strict=False)}
+    # The quadrature order depends on the fastest rate: the eigenvalues and the peak yaw rate,
+    # the latter taken from the closed form at the events, breakpoints and ends.
+    probe = [0.0, t_end, *inside, *(events[nm] for nm in names)]
+    peak_r = max(abs(pw.state(t)[1]) for t in probe)
+    track = integrate_track(pw, boundaries, max(sy.rate_scale, 1.5 * peak_r * sy.k),
+                            [events[nm] for nm in names])
+    v_b, r_b, psi_b, delta_b = track.values
+    roots = y_rate_roots(pw, track)
+    positions = {nm: (p.real, p.imag) for nm, p in zip(names, track.extra_xy, strict=True)}
     y_end = float(track.y_m[-1])
-    y_candidates = [0.0, y_end, *(p.imag for p in xy[len(names):])]
+    y_candidates = [0.0, y_end, *(y_at_scalar(pw, track, t) for t in roots)]
+    peak_v = float(abs(v_b).max())
+    peak_r = max(peak_r, float(abs(r_b).max()))
     if idx is not None:
         v_b, r_b, psi_b, delta_b = v_b[idx], r_b[idx], psi_b[idx], delta_b[idx]
         x_s, y_s = track.x_m[idx], track.y_m[idx]

@@ -49,23 +49,23 @@ def choose_rule(omega_h: float) -> tuple[int, int]:
 class TrackIntegral:
     x_m: FloatArray  # at the requested boundaries
     y_m: FloatArray
+    values: tuple[FloatArray, FloatArray, FloatArray, FloatArray]  # v', r', psi, delta there
     nodes: FloatArray  # quadrature nodes (flattened, increasing)
     y_rate: FloatArray  # dy/dt at the nodes
+    extra_xy: list[complex]  # x + i y at the extra times
     fine_t: FloatArray  # panel ends actually used
     fine_xy: NDArray[np.complex128]  # x + i y at the panel ends
     order: int
 
 
-def _track_rate(pw: Piecewise, t: FloatArray) -> NDArray[np.complex128]:
-    """dx/dt + i dy/dt = U (1 + i v') e^(i psi) at the times t."""
-    v, _, psi, _ = pw.evaluate(t)
-    rate: NDArray[np.complex128] = np.exp(1j * psi) * (1.0 + 1j * v)
-    rate *= pw.system.speed_m_s
-    return rate
+def integrate_track(pw: Piecewise, boundaries: FloatArray, rate: float,
+                    extra: list[float] | None = None) -> TrackIntegral:
+    """x, y at each of the sorted ``boundaries`` (boundaries[0] is the start, x = y = 0) and at
+    the ``extra`` times (each from the panel end before it plus one partial panel).
 
-
-def integrate_track(pw: Piecewise, boundaries: FloatArray, rate: float) -> TrackIntegral:
-    """x, y at each of the sorted ``boundaries`` (boundaries[0] is the start, x = y = 0)."""
+    One evaluation of the closed form serves the boundaries (the series values), the nodes and
+    the partial panels, because each call costs far more in overhead than in arithmetic.
+    """
     h = np.diff(boundaries)
     n, m = choose_rule(rate * float(h.max()) if h.size else 0.0)
     if m > 1:
@@ -77,26 +77,40 @@ def integrate_track(pw: Piecewise, boundaries: FloatArray, rate: float) -> Track
         fine = boundaries
         half = 0.5 * h
     xi, wts = _RULES[n]
-    nodes = (fine[:-1] + half)[:, None] + half[:, None] * xi
-    rate_c = _track_rate(pw, nodes)
+    nodes = ((fine[:-1] + half)[:, None] + half[:, None] * xi).ravel()
+    extra_t = np.asarray(extra if extra else [], dtype=np.float64)
+    j = np.clip(np.searchsorted(fine, extra_t, side="right") - 1, 0, fine.size - 2)
+    e_half = 0.5 * (extra_t - fine[j])
+    e_nodes = ((fine[j] + e_half)[:, None] + e_half[:, None] * xi).ravel()
+    nb, nn = boundaries.size, nodes.size
+    v, r, psi, delta = pw.evaluate(np.concatenate((boundaries, nodes, e_nodes)))
+    rate_c = np.exp(1j * psi[nb:]) * (1.0 + 1j * v[nb:])
+    rate_c *= pw.system.speed_m_s
+    panels = (rate_c[:nn].reshape(-1, n) * wts).sum(axis=1)
     fine_xy = np.empty(fine.size, dtype=np.complex128)
     fine_xy[0] = 0.0
-    np.cumsum((rate_c * wts).sum(axis=1) * half, out=fine_xy[1:])
+    np.cumsum(panels * half, out=fine_xy[1:])
+    extra_xy: list[complex] = []
+    if extra_t.size:
+        partial = (rate_c[nn:].reshape(-1, n) * wts).sum(axis=1) * e_half
+        extra_xy = (fine_xy[j] + partial).tolist()
     xy = fine_xy[::m] if m > 1 else fine_xy
-    return TrackIntegral(xy.real, xy.imag, nodes.ravel(), rate_c.imag.ravel(), fine, fine_xy, n)
+    return TrackIntegral(xy.real, xy.imag, (v[:nb], r[:nb], psi[:nb], delta[:nb]), nodes,
+                         rate_c[:nn].imag, extra_xy, fine, fine_xy, n)
 
 
-def position_at(pw: Piecewise, track: TrackIntegral, times: FloatArray) -> NDArray[np.complex128]:
-    """x + i y at arbitrary times inside the run: the panel start's value plus one more panel."""
+def y_at_scalar(pw: Piecewise, track: TrackIntegral, t: float) -> float:
+    """y at one time: the panel end before it plus one partial panel (scalar closed form)."""
     fine = track.fine_t
-    j = np.clip(np.searchsorted(fine, times, side="right") - 1, 0, fine.size - 2)
-    a = fine[j]
+    j = min(max(int(np.searchsorted(fine, t, side="right")) - 1, 0), fine.size - 2)
+    a = float(fine[j])
+    half = 0.5 * (t - a)
     xi, wts = _RULES[track.order]
-    half = 0.5 * (times - a)
-    nodes = (a + half)[:, None] + half[:, None] * xi
-    out: NDArray[np.complex128] = (track.fine_xy[j]
-                                   + (_track_rate(pw, nodes) * wts).sum(axis=1) * half)
-    return out
+    total = 0.0
+    for x_i, w_i in zip(xi.tolist(), wts.tolist(), strict=True):
+        v, _, psi, _ = pw.state(a + half * (1.0 + x_i))
+        total += w_i * (math.sin(psi) + v * math.cos(psi))
+    return float(track.fine_xy[j].imag) + total * half * pw.system.speed_m_s
 
 
 def y_rate_and_slope(pw: Piecewise, t: float) -> tuple[float, float]:
