@@ -105,6 +105,11 @@ def _fmt(x: float) -> str:
 
 def _number(value: Any, loc: Loc, limit: Limit, errors: _Errors) -> float | None:
     """A finite float inside ``limit``, or None after recording why not."""
+    # Fast path: the common valid case without building any message.
+    if type(value) is float or type(value) is int:
+        x = float(value)
+        if limit.min < x <= limit.max and math.isfinite(x):
+            return x
     name = str(loc[-1])
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         errors.add(loc, f"{name} must be a number, got {type(value).__name__}", "not_a_number")

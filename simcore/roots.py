@@ -12,20 +12,21 @@ from collections.abc import Callable
 ValueAndSlope = Callable[[float], tuple[float, float]]
 
 _MAX_MARCH = 20000
-# Newton stops once a step is below this (relative): the next one would be ~1e-16 or less.
-_STEP_TOL = 1e-9
+# Newton stops once a step is below this (relative): quadratic convergence puts the returned
+# iterate within ~1e-14 relative of the root.
+_STEP_TOL = 1e-7
 
 
 def first_crossing(f: ValueAndSlope, t_lo: float, t_max: float, h0: float,
-                   h_max: float) -> float | None:
+                   h_max: float, start: tuple[float, float] | None = None) -> float | None:
     """First t in (t_lo, t_max] where f changes from negative to >= 0, or None.
 
     Steps are predicted from the slope (Newton's step, 20 % enlarged, at least h0/1000 and at
     most h_max) so a monotone approach takes a handful of evaluations; h_max bounds the step so
     that an oscillating f cannot cross twice unseen. A non-finite f (a diverging unstable ship)
-    ends the search.
+    ends the search. ``start`` is f(t_lo) and its slope when the caller already knows them.
     """
-    t, (fv, df) = t_lo, f(t_lo)
+    t, (fv, df) = t_lo, (start if start is not None else f(t_lo))
     if fv >= 0.0:
         return t_lo
     h = h0

@@ -68,15 +68,20 @@ def march_steps(system: LinearSystem, delta_rad: float) -> tuple[float, float]:
 
 
 def heading_crossing(pw: Piecewise, sign: float, target_rad: float, t_from: float,
-                     t_max: float, h0: float, h_max: float) -> float | None:
-    """First time after ``t_from`` at which sign * psi reaches ``target_rad``."""
+                     t_max: float, h0: float, h_max: float,
+                     known: tuple[float, float] | None = None) -> float | None:
+    """First time after ``t_from`` at which sign * psi reaches ``target_rad``.
+
+    ``known`` = (sign * psi, sign * dpsi/dt) at ``t_from`` if the caller has them.
+    """
     k = pw.system.k
 
     def f(t: float) -> tuple[float, float]:
         _, r, psi, _ = pw.state(t)
         return sign * psi - target_rad, sign * k * r
 
-    return first_crossing(f, t_from, t_max, h0, h_max)
+    start = None if known is None else (known[0] - target_rad, known[1])
+    return first_crossing(f, t_from, t_max, h0, h_max, start)
 
 
 def yaw_rate_zero(pw: Piecewise, sign: float, t_from: float, t_max: float, h0: float,

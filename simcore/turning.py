@@ -44,12 +44,14 @@ def turning_circle(system: LinearSystem, man: Manoeuvre, output: OutputOptions) 
     t_limit = man.duration_s if man.duration_s is not None else limits.DURATION_CAP_S
     events: dict[str, float] = {}
     t_prev = 0.0
+    known: tuple[float, float] | None = (0.0, 0.0)  # straight course: no heading, no yaw
     for deg in (90, 180, 360):
-        t_hit = heading_crossing(pw, sign, deg * RAD, t_prev, t_limit, h0, h_max)
+        t_hit = heading_crossing(pw, sign, deg * RAD, t_prev, t_limit, h0, h_max, known)
         if t_hit is None:
             break
         events[f"t{deg}"] = t_hit
         t_prev = t_hit
+        known = None
     if man.duration_s is None:
         if "t360" not in events:
             raise cap_error("rudder_deg", "a 360 deg turn", abs(pw.state(t_limit)[2]) / RAD)
