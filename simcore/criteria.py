@@ -59,11 +59,14 @@ def turning_criteria(metrics: dict[str, float | None], length_m: float,
                 f"{abs(rudder_deg):g} deg")
     return [
         criterion("advance", metrics.get("advance_m"), ADVANCE_LIMIT_L * length_m, "m",
-                  f"{RULE_TURNING}: advance <= 4.5 L", note),
+                  _RULE_ADVANCE, note),
         criterion("tactical_diameter", metrics.get("tactical_diameter_m"),
-                  TACTICAL_DIAMETER_LIMIT_L * length_m, "m",
-                  f"{RULE_TURNING}: tactical diameter <= 5 L", note),
+                  TACTICAL_DIAMETER_LIMIT_L * length_m, "m", _RULE_TD, note),
     ]
+
+
+_RULE_ADVANCE = f"{RULE_TURNING}: advance <= 4.5 L"
+_RULE_TD = f"{RULE_TURNING}: tactical diameter <= 5 L"
 
 
 def zigzag_criteria(metrics: dict[str, float | None], rudder_deg: float, heading_deg: float,

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -32,9 +33,12 @@ def sample_times(t_end: float, output: OutputOptions) -> FloatArray:
 def to_lists(columns: dict[str, FloatArray]) -> dict[str, list[float | None]]:
     """Plain JSON lists; a non-finite value (diverged run, infinite radius) becomes null."""
     names = list(columns)
-    table = np.stack([np.asarray(columns[n], dtype=np.float64) for n in names])
+    table = np.empty((len(names), len(columns[names[0]])))
+    for i, n in enumerate(names):
+        table[i] = columns[n]
     if np.isfinite(table).all():
-        return dict(zip(names, table.tolist(), strict=True))
+        rows: list[Any] = table.tolist()
+        return dict(zip(names, rows, strict=True))
     return {n: [float(x) if np.isfinite(x) else None for x in row]
             for n, row in zip(names, table, strict=True)}
 

@@ -79,7 +79,7 @@ def integrate_track(pw: Piecewise, boundaries: FloatArray, rate: float,
     xi, wts = _RULES[n]
     nodes = ((fine[:-1] + half)[:, None] + half[:, None] * xi).ravel()
     extra_t = np.asarray(extra if extra else [], dtype=np.float64)
-    j = np.clip(np.searchsorted(fine, extra_t, side="right") - 1, 0, fine.size - 2)
+    j = np.minimum(np.maximum(np.searchsorted(fine, extra_t, side="right") - 1, 0), fine.size - 2)
     e_half = 0.5 * (extra_t - fine[j])
     e_nodes = ((fine[j] + e_half)[:, None] + e_half[:, None] * xi).ravel()
     nb, nn = boundaries.size, nodes.size
