@@ -50,7 +50,7 @@ def linear_range_warning(peak_v_prime: float, peak_r_prime: float,
         advice = (f" For this ship about {abs(rudder_deg) * scale:.1f} deg of rudder stays "
                   "inside the range.")
     return [
-        "The run leaves the linear range of the model: " + "; ".join(parts) + ". The linear "
+        "This run is outside the linear range of the model: " + "; ".join(parts) + ". The linear "
         "derivatives come from small-motion captive tests (Clarke 1983) and ignore the "
         "nonlinear cross-flow drag that dominates at larger drift angles and tighter turns, so "
         "the real ship would turn on a much larger circle; read these numbers as qualitative."

@@ -30,7 +30,7 @@ def test_preset_json_has_every_table_2_metric_model_and_linear_warning() -> None
     assert set(out["model"]["derivatives"]) == {"Yv", "Yr", "Nv", "Nr", "Yvdot", "Yrdot",
                                                 "Nvdot", "Nrdot", "Ydelta", "Ndelta"}
     assert "m_prime" in out["model"] and "Iz_prime" in out["model"]
-    assert any("outside" in w or "leaves the linear range" in w for w in out["warnings"])
+    assert any("outside the linear range" in w for w in out["warnings"])
 
 
 def test_table_output_is_readable() -> None:
