@@ -1,16 +1,20 @@
-"""JSON API (``/api/v1``), health endpoints and their error handling."""
+"""JSON API (``/api/v1``), health endpoints and their error handling.
+
+Imports stay inside ``install`` so that ``shiplab tokens`` (``app.api.tokens_cli``) starts
+without loading the web framework.
+"""
 
 from __future__ import annotations
 
-from fastapi import FastAPI
+from typing import TYPE_CHECKING
 
-from app.api import health
+if TYPE_CHECKING:
+    from fastapi import FastAPI
 
 
 def install(app: FastAPI) -> None:
-    app.include_router(health.router)
-    # Domain routers are added as they exist; each is a small module with one router.
-    from app.api import routers
+    from app.api import health, routers
 
+    app.include_router(health.router)
     for router in routers.all_routers():
         app.include_router(router)
