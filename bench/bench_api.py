@@ -8,7 +8,8 @@ each, a minimal asyncio HTTP/1.1 client (lighter than httpx, so the client steal
 the server on a small machine). It prints requests/s, p50/p99 latency and the ratio
 POST/healthz, then the stored bytes per run measured on the SQLite file.
 
-    .venv/bin/python bench/bench_api.py [--clients 64] [--requests 3000] [--series]
+    .venv/bin/python bench/bench_api.py [--clients 64] [--requests 3000] [--workers 1]
+                                        [--no-series]
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import argparse
 import asyncio
 import json
 import sqlite3
+import subprocess
 import sys
 import tempfile
 import time
@@ -25,10 +27,42 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+import httpx  # noqa: E402
+
 from tests.support.server import LiveServer  # noqa: E402
 
 SIM_BODY = {"ship": {"preset": "paper-table1"},
             "manoeuvre": {"kind": "turning_circle", "speed_kn": 25, "rudder_deg": -35}}
+
+
+class ServeProcess(LiveServer):
+    """``shiplab serve`` (optionally with several workers) as the server under test."""
+
+    def __init__(self, data_dir: Path, workers: int) -> None:
+        super().__init__(data_dir=data_dir)
+        self.workers = workers
+
+    def start(self, timeout_s: float = 60.0) -> ServeProcess:
+        env = self.environment()
+        self.data_dir.mkdir(parents=True, exist_ok=True)
+        self.log_path = self.data_dir / "server.log"
+        self.process = subprocess.Popen(
+            [sys.executable, "-m", "app.cli", "serve", "--host", "127.0.0.1",
+             "--port", str(self.port), "--workers", str(self.workers), "--log-level", "warning"],
+            env=env, stdout=self.log_path.open("ab"), stderr=subprocess.STDOUT)
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            if self.process.poll() is not None:
+                raise RuntimeError(f"server exited early:\n{self.log()}")
+            try:
+                if httpx.get(f"{self.url}/readyz", timeout=1.0).status_code == 200:
+                    time.sleep(1.0 if self.workers > 1 else 0)  # let every worker come up
+                    return self
+            except httpx.HTTPError:
+                pass
+            time.sleep(0.1)
+        self.stop()
+        raise RuntimeError(f"server did not start in {timeout_s} s:\n{self.log()}")
 
 
 class Connection:
@@ -155,6 +189,8 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--clients", type=int, default=64)
     parser.add_argument("--requests", type=int, default=3000, help="requests per endpoint")
+    parser.add_argument("--workers", type=int, default=1,
+                        help="uvicorn worker processes of the server (shiplab serve --workers)")
     parser.add_argument("--no-series", action="store_true",
                         help="POST with output.include_series=false (what autograders need)")
     args = parser.parse_args()
@@ -164,12 +200,12 @@ def main() -> int:
         body["output"] = {"include_series": False}
     payload = json.dumps(body).encode()
     with tempfile.TemporaryDirectory() as tmp:
-        server = LiveServer(data_dir=Path(tmp) / "var").start()
+        server = ServeProcess(Path(tmp) / "var", args.workers).start()
         try:
             asyncio.run(load(server.port, "GET", "/healthz", b"", 8, 200))  # warm-up
             asyncio.run(load(server.port, "POST", "/api/v1/simulations", payload, 8, 100))
             print(f"{args.clients} clients, {args.requests} requests per endpoint, "
-                  f"loopback {server.url}")
+                  f"server: shiplab serve --workers {args.workers} on {server.url}")
             h = report("GET /healthz (baseline)",
                        *asyncio.run(load(server.port, "GET", "/healthz", b"", args.clients,
                                          args.requests)))
