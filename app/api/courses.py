@@ -34,4 +34,4 @@ async def list_course_runs(
     except ValueError:
         raise Problem(422, "The cursor is not one this server issued.",
                       type_name="validation") from None
-    return await service.list_course_simulations(db, course.id, limit, cursor)
+    return await service.list_course_simulations_async(db, course.id, limit, cursor)

@@ -110,4 +110,4 @@ async def list_simulations(
                       "field": "cursor", "msg": "invalid cursor", "type": "invalid"}]) from None
     if owner is None:
         return {"items": [], "next_cursor": None}
-    return await service.list_simulations(db, owner.id, limit, cursor)
+    return await service.list_simulations_async(db, owner.id, limit, cursor)

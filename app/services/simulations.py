@@ -272,11 +272,18 @@ def _page(runs: list[Run], limit: int) -> tuple[list[Run], str | None]:
     return runs, None
 
 
-async def list_simulations(db: Session, owner_id: int, limit: int = 20,
-                           cursor: str | None = None) -> dict[str, Any]:
+def list_simulations(db: Session, owner_id: int, limit: int = 20, cursor: str | None = None
+                     ) -> dict[str, Any]:
     """The owner's runs, newest first: ``{"items": [summary…], "next_cursor": str | None}``.
 
-    Raises ValueError for a cursor this server did not issue."""
+    Synchronous, as in the team interface (pages call it through ``run_in_threadpool``); the
+    JSON API awaits ``list_simulations_async``. Raises ValueError for a cursor this server did
+    not issue."""
+    return _released(db, _list_simulations, owner_id, limit, cursor)
+
+
+async def list_simulations_async(db: Session, owner_id: int, limit: int = 20,
+                                 cursor: str | None = None) -> dict[str, Any]:
     return await run_read(db, _released, _list_simulations, owner_id, limit, cursor)
 
 
@@ -288,8 +295,13 @@ def _list_simulations(db: Session, owner_id: int, limit: int, cursor: str | None
     return {"items": [run_summary(r) for r in page], "next_cursor": next_cursor}
 
 
-async def list_course_simulations(db: Session, course_id: int, limit: int = 20,
-                                  cursor: str | None = None) -> dict[str, Any]:
+def list_course_simulations(db: Session, course_id: int, limit: int = 20,
+                            cursor: str | None = None) -> dict[str, Any]:
+    return _released(db, _list_course_simulations, course_id, limit, cursor)
+
+
+async def list_course_simulations_async(db: Session, course_id: int, limit: int = 20,
+                                        cursor: str | None = None) -> dict[str, Any]:
     return await run_read(db, _released, _list_course_simulations, course_id, limit, cursor)
 
 
