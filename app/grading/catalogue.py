@@ -45,11 +45,11 @@ _CATALOGUE: dict[str, dict[str, Any]] = {
         ],
     },
     "rudder-area-design-td4l": {
-        "title": "Choose the rudder area so that the tactical diameter is between 3 L and 4 L",
+        "title": "Choose the rudder area so that the tactical diameter is at most 4 L",
         "description": (
             "The paper's ship turns at 25 kn with 10° of rudder. With its actual rudder "
             "(5.83 m²) the tactical diameter is over 5 L. Choose the rudder area (2–20 m²) so "
-            "that TD/L ≤ 4 without oversizing the rudder (TD/L ≥ 3)."),
+            "that TD/L ≤ 4."),
         "request": {
             "ship": {"preset": "paper-table1"},
             "manoeuvre": {"kind": "turning_circle", "speed_kn": 25, "rudder_deg": -10},
@@ -57,10 +57,8 @@ _CATALOGUE: dict[str, dict[str, Any]] = {
         },
         "parameters": [{"path": "ship.rudder_area_m2", "min": 2.0, "max": 20.0, "unit": "m²"}],
         "targets": [
-            {"metric": "tactical_diameter_over_length", "op": "<=", "value": 4.0, "points": 2,
+            {"metric": "tactical_diameter_over_length", "op": "<=", "value": 4.0, "points": 1,
              "label": "TD/L ≤ 4"},
-            {"metric": "tactical_diameter_over_length", "op": ">=", "value": 3.0, "points": 1,
-             "label": "rudder not oversized (TD/L ≥ 3)"},
         ],
     },
 }

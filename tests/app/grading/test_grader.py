@@ -41,16 +41,16 @@ def test_missing_and_wrongly_typed_answers_score_zero() -> None:
     assert "No answer" in result.tests[1].message
 
 
-@pytest.mark.parametrize("area_m2", [4.0, 12.0, 19.0])
+@pytest.mark.parametrize("area_m2", [4.0, 5.83, 12.0])
 def test_rudder_design_is_scored_on_the_resimulated_design(area_m2: float) -> None:
     assignment = get_assignment("rudder-area-design-td4l")
     request = assignment.request.to_simcore()
     request["ship"]["rudder_area_m2"] = area_m2
     td_over_l = reference(request)["tactical_diameter_over_length"]
-    expected = (2 if td_over_l <= 4 else 0) + (1 if td_over_l >= 3 else 0)
+    expected = 1 if td_over_l <= 4 else 0
     result = grade(assignment, Submission(design={"ship.rudder_area_m2": area_m2}))
-    assert result.points == expected and result.max_points == 3
-    assert result.score == pytest.approx(expected / 3)
+    assert result.points == expected and result.max_points == 1
+    assert result.score == expected
     assert result.metrics["tactical_diameter_over_length"] == pytest.approx(td_over_l)
 
 

@@ -121,7 +121,8 @@ def test_tokens_and_grading_on_postgres(pg_servers: tuple[LiveServer, LiveServer
         "assignment": "rudder-area-design-td4l",
         "submission": {"design": {"ship.rudder_area_m2": 2.0}}})
     assert response.status_code == 200
-    # 2 m² gives a huge circle: TD/L ≤ 4 fails (0 of 2), "not oversized" passes (1 of 1).
-    assert response.json()["points"] == 1 and response.json()["max_points"] == 3
+    # 2 m² is a quarter of what the task needs: the circle is far too wide.
+    assert response.json()["score"] == 0 and response.json()["max_points"] == 1
+    assert "Not reached" in response.json()["tests"][-1]["message"]
     other = httpx.get(f"{second.url}/api/v1/courses/OTHER/runs", headers=bearer(token))
     assert other.status_code == 403
