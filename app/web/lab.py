@@ -33,7 +33,7 @@ def _presets() -> list[dict[str, Any]]:
 def _estimates(state: forms.FormState) -> tuple[dict[str, float], str]:
     """Estimated derivatives for the particulars in the form (derivative inputs ignored)."""
     values = {k: v for k, v in state.values.items() if not k.startswith("ship.derivatives.")}
-    request, parsed = forms.parse_form({**values, "ship.preset": state.preset})
+    request, _state = forms.parse_form({**values, "ship.preset": state.preset})
     if request is None:
         return {}, _("Estimates appear once the particulars above are valid numbers.")
     ship = dict(request["ship"])
