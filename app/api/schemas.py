@@ -11,6 +11,7 @@ from __future__ import annotations
 from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
+
 from simcore import limits as _limits
 
 LIMITS: dict[str, Any] = dict(_limits.FIELDS)

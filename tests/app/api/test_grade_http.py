@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import httpx
 import pytest
-import simcore
 
+import simcore
 from tests.support.api import PROBLEM, bearer, count_rows, make_token
 from tests.support.server import LiveServer
 

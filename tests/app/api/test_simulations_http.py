@@ -7,8 +7,8 @@ from pathlib import Path
 
 import httpx
 import pytest
-import simcore
 
+import simcore
 from tests.support.api import PROBLEM, bearer, count_rows, make_token
 from tests.support.server import LiveServer
 
