@@ -41,7 +41,9 @@ async def tool_config_page(request: Request, db: DbSession) -> Response:
     rt = get_runtime(request)
     base_url = rt.base_url(request)
     return render("config.html", title="LTI 1.3 tool configuration",
-                  values=tool_values(base_url, rt.lti.tool_name), platforms=list_platforms(db),
+                  values=tool_values(base_url, rt.lti.tool_name),
+                  # which LMSs are registered is not public in prod (use shiplab platforms list)
+                  platforms=list_platforms(db) if rt.settings.env != "prod" else None,
                   jwks=rt.keys.ring().jwks(), base_url=base_url,
                   public_key=public_pem(rt.keys.ring().current.private_pem or ""))
 
