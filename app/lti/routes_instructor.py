@@ -21,7 +21,6 @@ from app.lti.render import render
 from app.lti.runtime import get_runtime
 from app.lti.services import roster
 from app.store import repo
-from app.store.models import Owner
 
 router = APIRouter(tags=["lti"])
 RUN_LIMIT = 500
@@ -32,12 +31,15 @@ def _course_data(db: DbSession, session: InstructorLaunch) -> dict[str, Any]:
     runs = repo.list_course_runs(db, session.course_id, limit=RUN_LIMIT) if course else []
     links = list(db.scalars(select(LtiLink).where(LtiLink.course_id == session.course_id)
                             .order_by(LtiLink.id))) if course else []
-    owners = {o.id: o for o in
-              db.scalars(select(Owner).where(Owner.course_id == session.course_id))}
+    link_attempts = {link.id: list(db.scalars(select(LtiAttempt).where(
+        LtiAttempt.link_id == link.id).order_by(LtiAttempt.id))) for link in links}
+    # Owners through the repository (the core tables are not queried from here).
+    owner_ids = {r.owner_id for r in runs} | {
+        a.owner_id for attempts in link_attempts.values() for a in attempts}
+    owners = {i: o for i in sorted(owner_ids) if (o := repo.get_owner(db, i)) is not None}
     grades = []
     for link in links:
-        attempts = list(db.scalars(select(LtiAttempt).where(LtiAttempt.link_id == link.id)
-                                   .order_by(LtiAttempt.id)))
+        attempts = link_attempts[link.id]
         latest_outbox = {r.owner_id: r for r in db.scalars(
             select(LtiScoreOutbox).where(LtiScoreOutbox.link_id == link.id)
             .order_by(LtiScoreOutbox.id))}
