@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import limits
+from .errors import InvalidRequest, field_error
 from .linear import LinearSystem
 from .request import Manoeuvre
 from .runner import RAD, RunResult
@@ -73,6 +74,11 @@ class _Stepper:
         rudder.angle = rudder.at(dt)
         self.t += dt
         self.hist.append([self.t, *self.s, rudder.angle])
+        if len(self.hist) > limits.MAX_FIXED_STEPS:
+            raise InvalidRequest([field_error(
+                ["solver", "dt_s"], f"dt_s = {dt:g} s needs more than {limits.MAX_FIXED_STEPS} "
+                "steps for this manoeuvre; use a larger step or set a shorter duration_s",
+                "too_many_steps")])
 
     @property
     def diverged(self) -> bool:

@@ -137,4 +137,4 @@ TURNING_MARGIN_FRACTION = 0.10
 # Default series: this many points evenly spaced over the run (t = 0 and the end included).
 DEFAULT_SERIES_POINTS = 241
 MAX_SERIES_POINTS = 20001
-MAX_FIXED_STEPS = 2_000_000
+MAX_FIXED_STEPS = 500_000

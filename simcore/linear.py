@@ -77,6 +77,11 @@ class LinearSystem:
         return complex(self.lam1), complex(self.lam2)
 
     @property
+    def growth_rate(self) -> float:
+        """Largest real part of the eigenvalues (1/s); > 0 means the solution grows."""
+        return self.lam1 if self.kind == "real" else self.mu
+
+    @property
     def rate_scale(self) -> float:
         """Largest eigenvalue modulus (1/s): the fastest time scale of the solution."""
         if self.kind == "complex":
@@ -227,7 +232,10 @@ def phi123(x: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
 
 def phi123_scalar(x: float) -> tuple[float, float, float]:
     if abs(x) >= _PHI_SMALL:
-        p1 = math.expm1(x) / x
+        try:
+            p1 = math.expm1(x) / x
+        except OverflowError:
+            return math.inf, math.inf, math.inf
         p2 = (p1 - 1.0) / x
         return p1, p2, (p2 - 0.5) / x
     acc = _PHI3_SERIES[-1]

@@ -340,7 +340,8 @@ def _check_work_bounds(m: Manoeuvre, s: SolverOptions, o: OutputOptions, errs: _
             errs.add(["output", "series_dt_s"],
                      f"series_dt_s gives {points:.0f} points; at most "
                      f"{limits.MAX_SERIES_POINTS} (use a larger step)", "too_many_points")
-    if s.method == "fixed_step" and duration / s.dt_s > limits.MAX_FIXED_STEPS:
+    if s.method == "fixed_step" and m.duration_s is not None and (
+            duration / s.dt_s > limits.MAX_FIXED_STEPS):
         errs.add(["solver", "dt_s"],
                  f"dt_s gives more than {limits.MAX_FIXED_STEPS} steps; use a larger step",
                  "too_many_steps")

@@ -8,12 +8,16 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from .linear import FloatArray, Piecewise
+from .errors import InvalidRequest, field_error
+from .linear import FloatArray, LinearSystem, Piecewise
 from .request import OutputOptions
 from .series import sample_times
 from .trajectory import TrackIntegral, integrate_track, y_at_scalar, y_rate_roots
 
 IntArray = NDArray[np.intp]
+GROWTH_LIMIT = 40.0
+MAX_R_PRIME = 50.0
+MAX_QUADRATURE_PANELS = 200_000
 RAD = math.pi / 180.0
 
 
@@ -51,9 +55,35 @@ def merge_times(grid: FloatArray, extra: list[float]) -> tuple[FloatArray, IntAr
     return merged, idx
 
 
+def check_growth(system: LinearSystem, t_end: float) -> None:
+    """Refuse a run on which an unstable ship's linear solution grows beyond any meaning.
+
+    Beyond e^40 (about 2e17) the numbers say nothing and soon overflow.
+    """
+    rate = system.growth_rate
+    if rate > 0.0 and rate * t_end > GROWTH_LIMIT:
+        raise InvalidRequest([field_error(
+            ["manoeuvre", "duration_s"],
+            f"this ship is directionally unstable: its linear solution grows like "
+            f"e^(t / {1.0 / rate:.3g} s) and is meaningless after about "
+            f"{GROWTH_LIMIT / rate:.0f} s; choose a shorter duration_s", "diverges")])
+
+
+def check_magnitude(peak_r_prime: float) -> None:
+    """Refuse yaw rates no linear model can mean (r' = 50 is a circle of radius L/50)."""
+    if not peak_r_prime <= MAX_R_PRIME:
+        raise InvalidRequest([field_error(
+            ["ship", "derivatives"],
+            f"the linear model gives |r'| = {peak_r_prime:.3g}, a turn of radius "
+            f"{1.0 / max(peak_r_prime, 1e-300):.2g} L, far beyond any meaning: these "
+            "derivatives make the ship (nearly) neutral or unstable (C close to or below 0)",
+            "out_of_model")])
+
+
 def finish(pw: Piecewise, t_end: float, events: dict[str, float],
            output: OutputOptions) -> Finished:
     """Sample the series on [0, t_end] and integrate x, y exactly at samples and events."""
+    check_growth(pw.system, t_end)
     t_series = sample_times(t_end, output)
     inside = sorted({t for t in pw.starts[1:] if 0.0 < t < t_end})
     if inside:  # rudder breakpoints become panel ends too, so no panel straddles a kink
@@ -66,6 +96,14 @@ def finish(pw: Piecewise, t_end: float, events: dict[str, float],
     # the latter taken from the closed form at the events, breakpoints and ends.
     probe = [0.0, t_end, *inside, *(events[nm] for nm in names)]
     peak_r = max(abs(pw.state(t)[1]) for t in probe)
+    check_magnitude(peak_r)
+    nodes_needed = sy.rate_scale * t_end + 1.5 * peak_r * sy.k * t_end
+    if nodes_needed > MAX_QUADRATURE_PANELS:
+        raise InvalidRequest([field_error(
+            ["manoeuvre", "duration_s"],
+            "this run is too long for the ship's fast dynamics (it would need more than "
+            f"{MAX_QUADRATURE_PANELS} quadrature panels); choose a shorter duration_s",
+            "too_long")])
     track = integrate_track(pw, boundaries, max(sy.rate_scale, 1.5 * peak_r * sy.k),
                             [events[nm] for nm in names])
     v_b, r_b, psi_b, delta_b = track.values

@@ -28,7 +28,7 @@ from .errors import InvalidRequest, field_error
 from .indices import model_block
 from .linear import FloatArray, LinearSystem, Piecewise, SingularSystem, build_system
 from .request import Manoeuvre, parse_request
-from .runner import RAD
+from .runner import RAD, check_growth
 from .schedule import heading_crossing, march_steps
 from .trajectory import gauss_rule
 from .turning import turning_circle
@@ -132,6 +132,7 @@ def _vectorised(system: LinearSystem, angles: FloatArray) -> dict[str, FloatArra
                                           "the smallest angle does not turn 360 deg within the "
                                           f"cap of {t_cap:.0f} s", "duration_cap")])
     t_end_max = t_slow * (1.0 + limits.TURNING_MARGIN_FRACTION)
+    check_growth(system, t_end_max)
     # Tabulate |psi1|, check it is monotone, then Newton for every (angle, heading) pair.
     grid = np.linspace(0.0, t_end_max, 2049)
     v_g, r_g, psi_g, _ = unit.evaluate(grid)

@@ -38,9 +38,10 @@ def gauss_rule(n: int) -> tuple[FloatArray, FloatArray]:
 
 def choose_rule(omega_h: float) -> tuple[int, int]:
     """(points n, subdivisions m) so that const_n (Omega h / m)^(2n) <= 5e-13."""
-    for n in _ORDERS:
-        if _CONST[n] * omega_h ** (2 * n) <= _TOL:
-            return n, 1
+    if omega_h < 1.0:
+        for n in _ORDERS:
+            if _CONST[n] * omega_h ** (2 * n) <= _TOL:
+                return n, 1
     m = math.ceil(omega_h / 1.5)
     return 8, m
 

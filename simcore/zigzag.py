@@ -13,6 +13,7 @@ from execute 3 to it.
 from __future__ import annotations
 
 from . import limits
+from .errors import InvalidRequest, field_error
 from .linear import LinearSystem
 from .request import Manoeuvre, OutputOptions
 from .runner import RAD, RunResult, finish
@@ -66,6 +67,12 @@ def zigzag(system: LinearSystem, man: Manoeuvre, output: OutputOptions) -> RunRe
 
     stage()
     if man.duration_s is None:
+        if "overshoot_2" not in events and system.growth_rate > 0.0:
+            raise InvalidRequest([field_error(
+                ["manoeuvre", "rudder_deg"],
+                "this ship is directionally unstable (C <= 0) and the reversed rudder does not "
+                "check its yaw in the linear model, so no overshoot can be measured; try a "
+                "larger rudder angle, a smaller heading_deg, or a stable ship", "not_checked")])
         if "overshoot_2" not in events:
             raise cap_error("heading_deg", "the second overshoot",
                             abs(pw.state(t_limit)[2]) / RAD)

@@ -95,3 +95,17 @@ def test_linear_range_warning_thresholds(paper_request: dict[str, Any]) -> None:
     paper_request["manoeuvre"]["rudder_deg"] = -35.0
     (warning,) = [w for w in simcore.simulate(paper_request)["warnings"] if "linear range" in w]
     assert "0.2" in warning and "0.3" in warning
+
+
+def test_unstable_ship_long_run_is_refused_not_overflowing() -> None:
+    s = ship()
+    s["derivatives"] = {"Nv": -0.006}
+    with pytest.raises(simcore.InvalidRequest) as info:
+        simcore.simulate({"ship": s, "manoeuvre": {
+            "kind": "turning_circle", "speed_kn": 60, "rudder_deg": 45, "duration_s": 10800}})
+    assert info.value.errors[0]["loc"] == ["manoeuvre", "duration_s"]
+    assert info.value.errors[0]["type"] == "diverges"
+    with pytest.raises(simcore.InvalidRequest) as info:
+        simcore.simulate({"ship": s, "manoeuvre": {
+            "kind": "zigzag", "speed_kn": 10, "rudder_deg": 2, "heading_deg": 40}})
+    assert info.value.errors[0]["type"] in ("not_checked", "diverges")
