@@ -2,21 +2,21 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Annotated, Any
 
 from fastapi import APIRouter, Query, Request
 from fastapi.encoders import jsonable_encoder
 from fastapi.responses import HTMLResponse
 from starlette.concurrency import run_in_threadpool
 
-from app.deps import CurrentOwner, DbSession
+from app.deps import DbSession, OptionalOwner
 from app.services import simulations
 from app.web.charts import chart_labels, column_labels, sample_rows
 from app.web.config import get_web_settings
 from app.web.i18n import gettext as _
 from app.web.present import describe_request, metric_rows
 from app.web.results import json_for_script, load_run, not_found
-from app.web.templating import render
+from app.web.templating import format_plain, render
 
 router = APIRouter(include_in_schema=False)
 
@@ -43,25 +43,48 @@ def headline(run: dict[str, Any]) -> str:
     return ""
 
 
+def compare_columns() -> list[tuple[str, str]]:
+    return [
+        ("advance_m", _("Advance (m)")), ("transfer_m", _("Transfer (m)")),
+        ("tactical_diameter_m", _("Tactical diameter (m)")),
+        ("time_to_90_deg_s", _("Time to 90° (s)")), ("time_to_360_deg_s", _("Time to 360° (s)")),
+        ("first_overshoot_deg", _("1st overshoot (°)")),
+        ("second_overshoot_deg", _("2nd overshoot (°)")),
+    ]
+
+
 @router.get("/runs", response_class=HTMLResponse)
-async def history(request: Request, db: DbSession, owner: CurrentOwner) -> HTMLResponse:
+async def history(
+    request: Request, db: DbSession, owner: OptionalOwner, cursor: str | None = None
+) -> HTMLResponse:
     limit = get_web_settings().history_limit
-    runs = _items(await run_in_threadpool(simulations.list_simulations, db, owner.id, limit, None))
+    if owner is None:  # no session yet: no runs (and no guest row for a mere visit)
+        return render(request, "runs.html", {"nav": "runs", "rows": [], "max_overlay": MAX_OVERLAY,
+                                             "next_cursor": None, "first_page": True})
+    try:
+        listing = await run_in_threadpool(simulations.list_simulations, db, owner.id, limit, cursor)
+    except ValueError:  # a cursor this server did not issue: start from the newest
+        listing = await run_in_threadpool(simulations.list_simulations, db, owner.id, limit, None)
+    runs = _items(listing)
+    next_cursor = listing.get("next_cursor") if isinstance(listing, dict) else None
     rows = []
     for run in runs:
         if "request" not in run:
             # The listing is a summary; the stored request (no series) tells the runs apart.
             full = await simulations.get_simulation(db, run["id"], owner.id, include_series=False)
             run = {**run, "request": (full or {}).get("request") or {}}
-        rows.append({"run": run, "setup": describe_request(run["request"]), "headline": headline(run)})
-    return render(request, "runs.html", {"nav": "runs", "rows": rows, "max_overlay": MAX_OVERLAY})
+        setup = describe_request(run["request"])
+        rows.append({"run": run, "setup": setup, "headline": headline(run)})
+    return render(request, "runs.html", {"nav": "runs", "rows": rows, "max_overlay": MAX_OVERLAY,
+                                         "next_cursor": next_cursor, "first_page": not cursor})
 
 
 @router.get("/runs/overlay", response_class=HTMLResponse)
 async def overlay(
-    request: Request, db: DbSession, owner: CurrentOwner, run: list[str] = Query(default=[])
+    request: Request, db: DbSession, owner: OptionalOwner,
+    run: Annotated[list[str] | None, Query()] = None,
 ) -> HTMLResponse:
-    ids = list(dict.fromkeys(run))[:MAX_OVERLAY]
+    ids = list(dict.fromkeys(run or []))[:MAX_OVERLAY]
     if len(ids) < 1:
         return render(request, "error.html", {
             "title": _("Nothing to compare"),
@@ -69,7 +92,7 @@ async def overlay(
         }, status_code=400)
     found = []
     for run_id in ids:
-        item = await load_run(db, run_id, owner.id, include_series=True)
+        item = await load_run(db, run_id, owner, include_series=True)
         if item is None:
             return not_found(request)
         found.append(item)
@@ -79,7 +102,7 @@ async def overlay(
         setup = describe_request(item.get("request") or {})
         label = _("Run %(id)s: %(kind)s, %(speed)s kn, δ %(rudder)s°") % {
             "id": item["id"], "kind": setup["kind_label"],
-            "speed": setup["speed_kn"], "rudder": setup["rudder_deg"],
+            "speed": format_plain(setup["speed_kn"]), "rudder": format_plain(setup["rudder_deg"]),
         }
         series = item.get("series") or {}
         traces.append({"label": label, "x_m": series.get("x_m", []), "y_m": series.get("y_m", [])})
@@ -87,6 +110,9 @@ async def overlay(
         tables.append({"label": label, "run": item, "rows": sample_rows(xy, OVERLAY_TABLE_ROWS),
                        "metrics": metric_rows(item.get("metrics") or {})})
     data = {"runs": traces, "labels": chart_labels()}
+    present = {k for item in found for k in (item.get("metrics") or {})}
+    columns = [(k, label) for k, label in compare_columns() if k in present]
     return render(request, "overlay.html", {
-        "nav": "runs", "tables": tables, "labels": column_labels(), "chart_json": json_for_script(jsonable_encoder(data)),
+        "nav": "runs", "tables": tables, "labels": column_labels(), "compare_columns": columns,
+        "chart_json": json_for_script(jsonable_encoder(data)),
     })

@@ -7,18 +7,18 @@ import io
 import json
 from typing import Any
 
-import simcore
 from fastapi import APIRouter, Request
 from fastapi.encoders import jsonable_encoder
 from fastapi.responses import HTMLResponse, JSONResponse, Response
 from markupsafe import Markup
 from starlette.concurrency import run_in_threadpool
 
-from app.deps import CurrentOwner, DbSession
+import simcore
+from app.deps import DbSession, OptionalOwner
 from app.services import simulations
 from app.services.runner import Overloaded, SimulationFailed
 from app.web import paper
-from app.web.charts import build_chart_data, chart_labels, column_labels, sample_rows, series_keys
+from app.web.charts import build_chart_data, column_labels, sample_rows, series_keys
 from app.web.config import get_web_settings
 from app.web.i18n import gettext as _
 from app.web.present import describe_request, metric_rows, model_rows
@@ -48,12 +48,17 @@ class PageError(Exception):
 
 
 async def load_run(
-    db: Any, raw_id: str | int, owner_id: int, *, include_series: bool
+    db: Any, raw_id: str | int, owner: Any, *, include_series: bool
 ) -> dict[str, Any] | None:
-    """The owner's run or None (absent, someone else's, or not a run id at all)."""
+    """The owner's run or None (no owner yet, absent, someone else's, or not a run id at all).
+
+    Reading pages never create a guest (only starting a run does), so a visitor without a
+    session simply has no runs.
+    """
     run_id = raw_id if isinstance(raw_id, int) else parse_run_id(raw_id)
-    if run_id is None:
+    if run_id is None or owner is None:
         return None
+    owner_id = owner.id
     try:
         return await simulations.get_simulation(db, run_id, owner_id, include_series=include_series)
     except Overloaded:
@@ -86,8 +91,10 @@ async def _fixed_step(run_request: dict[str, Any]) -> dict[str, Any] | None:
 
 
 @router.get("/runs/{run_id}", response_class=HTMLResponse)
-async def run_page(request: Request, run_id: str, db: DbSession, owner: CurrentOwner) -> HTMLResponse:
-    run = await load_run(db, run_id, owner.id, include_series=True)
+async def run_page(
+    request: Request, run_id: str, db: DbSession, owner: OptionalOwner
+) -> HTMLResponse:
+    run = await load_run(db, run_id, owner, include_series=True)
     if run is None:
         return not_found(request)
     run_request = run.get("request") or {}
@@ -124,8 +131,8 @@ def _download_name(run_id: str, ext: str) -> str:
 
 
 @router.get("/runs/{run_id}/series.csv", response_model=None)
-async def run_csv(run_id: str, db: DbSession, owner: CurrentOwner) -> Response:
-    run = await load_run(db, run_id, owner.id, include_series=True)
+async def run_csv(run_id: str, db: DbSession, owner: OptionalOwner) -> Response:
+    run = await load_run(db, run_id, owner, include_series=True)
     if run is None:
         return Response(_("Run not found") + "\n", status_code=404, media_type="text/plain")
     series = run.get("series") or {}
@@ -133,7 +140,7 @@ async def run_csv(run_id: str, db: DbSession, owner: CurrentOwner) -> Response:
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
     writer.writerow(keys)
-    n = min((len(series[k]) for k in keys), default=0)
+    n = min((len(series[k]) for k in keys), default=0)  # keys: the non-empty columns
     for i in range(n):
         writer.writerow([repr(float(series[k][i])) for k in keys])
     return Response(out.getvalue(), media_type="text/csv; charset=utf-8", headers={
@@ -143,8 +150,8 @@ async def run_csv(run_id: str, db: DbSession, owner: CurrentOwner) -> Response:
 
 
 @router.get("/runs/{run_id}/series.json", response_model=None)
-async def run_json(run_id: str, db: DbSession, owner: CurrentOwner) -> Response:
-    run = await load_run(db, run_id, owner.id, include_series=True)
+async def run_json(run_id: str, db: DbSession, owner: OptionalOwner) -> Response:
+    run = await load_run(db, run_id, owner, include_series=True)
     if run is None:
         return JSONResponse({"detail": "run not found"}, status_code=404)
     return JSONResponse(jsonable_encoder(run), headers={

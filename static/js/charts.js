@@ -30,6 +30,8 @@
 
   function markDrawn(el) {
     el.setAttribute("data-drawn", "true");
+    // A performance mark per chart, so bench/bench_pages.py can time navigation -> drawn chart.
+    if (window.performance && performance.mark) { performance.mark("shiplab:chart:" + el.getAttribute("data-chart")); }
     document.dispatchEvent(new CustomEvent("shiplab:chart-drawn", { detail: { chart: el.getAttribute("data-chart") } }));
   }
 
@@ -67,7 +69,7 @@
       });
     }
     var shapes = data.outlines.map(function (o) {
-      return { type: "path", xref: "x", yref: "y", path: outlinePath(o.x_m, o.y_m, o.psi_deg, data.length_m, data.beam_m), fillcolor: "rgba(11,79,138,0.18)", line: { color: "#0b4f8a", width: 1 } };
+      return { type: "path", xref: "x", yref: "y", path: outlinePath(o.x_m, o.y_m, o.psi_deg, data.length_m, data.beam_m), fillcolor: "rgba(11,79,138,0.12)", line: { color: "rgba(11,79,138,0.7)", width: 1 } };
     });
     var annotations = [];
     data.dimensions.forEach(function (d) {
@@ -75,11 +77,19 @@
       annotations.push({ xref: "x", yref: "y", axref: "x", ayref: "y", x: d.to[1], y: d.to[0], ax: d.from[1], ay: d.from[0], text: "", showarrow: true, arrowhead: 2, arrowside: "end+start", arrowsize: 1.2, arrowwidth: 1.5, arrowcolor: "#4a5360" });
       annotations.push({ xref: "x", yref: "y", x: (d.from[1] + d.to[1]) / 2, y: (d.from[0] + d.to[0]) / 2, text: d.label, showarrow: false, bgcolor: "rgba(255,255,255,0.85)", font: { size: 12, color: "#1b1f24" } });
     });
-    return draw(el, traces, baseLayout({
+    var drawn = draw(el, traces, baseLayout({
       xaxis: axis(data.labels.y_axis, { constrain: "domain" }),
       yaxis: axis(data.labels.x_axis, { scaleanchor: "x", scaleratio: 1 }),
       shapes: shapes, annotations: annotations
     }));
+    // The page's "show the fixed-step answer" checkbox also shows its track.
+    var toggle = document.getElementById("fixed-step-toggle");
+    if (toggle && data.fixed_step) {
+      toggle.addEventListener("change", function () {
+        window.Plotly.restyle(el, { visible: toggle.checked ? true : "legendonly" }, [1]);
+      });
+    }
+    return drawn;
   }
 
   function timeChart(el, data, spec) {
@@ -115,6 +125,12 @@
     }));
   }
 
+  function spiral(el, data) {
+    var s = data.series;
+    var traces = [{ x: s.rudder_deg, y: s.r_deg_s, mode: "lines+markers", name: data.labels.spiral_trace, line: { color: COLORS[0], width: 2 }, marker: { size: 8 } }];
+    return draw(el, traces, baseLayout({ xaxis: axis(data.labels.spiral_x), yaxis: axis(data.labels.spiral_y) }));
+  }
+
   var TIME_CHARTS = {
     heading: { series: ["psi_deg"], y_title_key: "deg" },
     yaw_rate: { series: ["r_deg_s"], y_title_key: "deg_s" },
@@ -132,17 +148,29 @@
       charts.forEach(function (el) { el.setAttribute("data-drawn", "unavailable"); });
       return;
     }
-    charts.forEach(function (el) {
-      el.textContent = "";
-      var name = el.getAttribute("data-chart");
-      if (name === "trajectory") { trajectory(el, data); return; }
-      if (name === "overlay") { overlay(el, data); return; }
-      var spec = TIME_CHARTS[name];
-      if (!spec) { return; }
-      timeChart(el, data, {
-        series: spec.series, secondary: spec.secondary, zigzag: spec.zigzag,
-        y_title: data.labels[spec.y_title_key], y2_title: spec.y2_title_key ? data.labels[spec.y2_title_key] : undefined
-      });
+    // One chart at a time, yielding to the browser in between: the trajectory (first in the
+    // page) is on screen before the time histories are laid out.
+    var queue = Array.prototype.slice.call(charts);
+    function next() {
+      var el = queue.shift();
+      if (!el) { return; }
+      var done = drawOne(el, data);
+      Promise.resolve(done).then(function () { window.setTimeout(next, 0); });
+    }
+    next();
+  }
+
+  function drawOne(el, data) {
+    el.textContent = "";
+    var name = el.getAttribute("data-chart");
+    if (name === "trajectory") { return trajectory(el, data); }
+    if (name === "overlay") { return overlay(el, data); }
+    if (name === "spiral") { return spiral(el, data); }
+    var spec = TIME_CHARTS[name];
+    if (!spec) { return null; }
+    return timeChart(el, data, {
+      series: spec.series, secondary: spec.secondary, zigzag: spec.zigzag,
+      y_title: data.labels[spec.y_title_key], y2_title: spec.y2_title_key ? data.labels[spec.y2_title_key] : undefined
     });
   }
 

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import pytest
-import simcore
 
+import simcore
 from app.grading import Assignment, Submission, get_assignment, grade, list_assignments
 
 REQUIRED = {"paper-turning-circle", "zigzag-10-10-imo", "rudder-area-design-td4l"}
@@ -41,16 +41,16 @@ def test_missing_and_wrongly_typed_answers_score_zero() -> None:
     assert "No answer" in result.tests[1].message
 
 
-@pytest.mark.parametrize("area_m2", [4.0, 12.0, 19.0])
+@pytest.mark.parametrize("area_m2", [4.0, 5.83, 12.0])
 def test_rudder_design_is_scored_on_the_resimulated_design(area_m2: float) -> None:
     assignment = get_assignment("rudder-area-design-td4l")
     request = assignment.request.to_simcore()
     request["ship"]["rudder_area_m2"] = area_m2
     td_over_l = reference(request)["tactical_diameter_over_length"]
-    expected = (2 if td_over_l <= 4 else 0) + (1 if td_over_l >= 3 else 0)
+    expected = 1 if td_over_l <= 4 else 0
     result = grade(assignment, Submission(design={"ship.rudder_area_m2": area_m2}))
-    assert result.points == expected and result.max_points == 3
-    assert result.score == pytest.approx(expected / 3)
+    assert result.points == expected and result.max_points == 1
+    assert result.score == expected
     assert result.metrics["tactical_diameter_over_length"] == pytest.approx(td_over_l)
 
 
@@ -86,3 +86,17 @@ def test_assignment_must_ask_something() -> None:
     with pytest.raises(ValueError):
         Assignment.model_validate({"request": {"ship": {"preset": "paper-table1"},
                                                "manoeuvre": {"kind": "turning_circle"}}})
+
+
+def test_zigzag_overshoots_and_imo_criterion() -> None:
+    assignment = get_assignment("zigzag-10-10-imo")
+    response = simcore.simulate(assignment.request.to_simcore())
+    metrics = response["metrics"]
+    meets = next(c["passed"] for c in response["criteria"] if c["name"] == "first_overshoot")
+    answers = {"first_overshoot_deg": metrics["first_overshoot_deg"] + 0.4,  # inside ±0.5°
+               "second_overshoot_deg": metrics["second_overshoot_deg"] - 0.6,  # outside
+               "first_overshoot": meets}
+    result = grade(assignment, Submission(answers=answers))
+    assert [t.points for t in result.tests] == [1, 0, 1]
+    assert result.score == pytest.approx(2 / 3)
+    assert "too low" in result.tests[1].message
