@@ -251,6 +251,8 @@ class Piecewise:
     Piece j starts at ``starts[j]`` and lasts until the next start (the last one forever). Each
     piece is a fixed 4-row matrix times a vector of basis functions of tau = t - start:
 
+    * "modal": as "putzer" but with (e^(l1 tau), e^(l2 tau)) in place of (c, s), for real, well
+      separated eigenvalues (the same numbers with fewer operations).
     * "putzer" (default): (1, tau, tau^2, c, s) with the particular solution of the module
       docstring, which needs A^-1 (and A^-2 for a ramp).
     * "phi" (ramps, and every piece of a nearly neutral ship, when the eigenvalues are real and
@@ -306,6 +308,14 @@ class Piecewise:
             (psi0 - k * ur, k * alpha_r, 0.5 * k * beta_r, k * ur, k * gur),
             (delta0, rate, 0.0, 0.0, 0.0),
         )
+        if sy.kind == "real" and sy.omega >= SEPARATED * sy.rate_scale:
+            # Modal form: c w + s G w = e1 (w/2 + Gw/(l1-l2)) + e2 (w/2 - Gw/(l1-l2)); saves
+            # the c, s combinations (well separated eigenvalues: no cancellation to fear).
+            inv = 1.0 / (sy.lam1 - sy.lam2)
+            rows = tuple((r0, r1, r2, 0.5 * r3 + r4 * inv, 0.5 * r3 - r4 * inv)
+                         for r0, r1, r2, r3, r4 in rows[:3]) + (rows[3],)
+            self._append(t0, "modal", rows)
+            return
         self._append(t0, "putzer", rows)
 
     def _append(self, t0: float, kind: str, rows: tuple[tuple[float, ...], ...]) -> None:
@@ -345,6 +355,17 @@ class Piecewise:
         j = self.piece_index(t)
         kind, (rv, rr, rp, rd) = self.rows[j]
         tau = t - self.starts[j]
+        if kind == "modal":
+            sy = self.system
+            try:
+                e1 = math.exp(sy.lam1 * tau)
+            except OverflowError:
+                e1 = math.inf
+            e2 = math.exp(sy.lam2 * tau) if sy.lam2 * tau < 700.0 else math.inf
+            return (rv[0] + rv[1] * tau + rv[3] * e1 + rv[4] * e2,
+                    rr[0] + rr[1] * tau + rr[3] * e1 + rr[4] * e2,
+                    rp[0] + (rp[1] + rp[2] * tau) * tau + rp[3] * e1 + rp[4] * e2,
+                    rd[0] + rd[1] * tau)
         if kind == "putzer":
             c, s = self.system.cs_scalar(tau)
             return (rv[0] + rv[1] * tau + rv[3] * c + rv[4] * s,
@@ -368,11 +389,24 @@ class Piecewise:
     def _piece_values(self, j: int, t: FloatArray) -> FloatArray:
         # Elementwise arithmetic, not matmul: BLAS may start threads for these thin products,
         # which on a busy machine costs far more than the arithmetic itself.
-        tau = t - self.starts[j]
+        start = self.starts[j]
+        tau = t - start if start != 0.0 else t
         sy = self.system
-        c, s = sy.cs(tau)
         kind, (rv, rr, rp, rd) = self.rows[j]
         out = np.empty((4, tau.size))
+        if kind == "modal":
+            if sy.lam1 > 0.0:
+                with np.errstate(over="ignore", invalid="ignore"):
+                    e1 = np.exp(sy.lam1 * tau)
+            else:
+                e1 = np.exp(sy.lam1 * tau)
+            e2 = np.exp(sy.lam2 * tau)
+            out[0] = rv[0] + rv[1] * tau + rv[3] * e1 + rv[4] * e2
+            out[1] = rr[0] + rr[1] * tau + rr[3] * e1 + rr[4] * e2
+            out[2] = rp[0] + (rp[1] + rp[2] * tau) * tau + rp[3] * e1 + rp[4] * e2
+            out[3] = rd[0] + rd[1] * tau if rd[1] != 0.0 else rd[0]
+            return out
+        c, s = sy.cs(tau)
         if kind == "putzer":
             out[0] = rv[0] + rv[1] * tau + rv[3] * c + rv[4] * s
             out[1] = rr[0] + rr[1] * tau + rr[3] * c + rr[4] * s
