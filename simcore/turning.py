@@ -45,8 +45,13 @@ def turning_circle(system: LinearSystem, man: Manoeuvre, output: OutputOptions) 
     events: dict[str, float] = {}
     t_prev = 0.0
     known: tuple[float, float] | None = (0.0, 0.0)  # straight course: no heading, no yaw
+    # First step from rest: the time to 90 deg at the initial yaw acceleration (an underestimate
+    # once the yaw rate saturates, so the march starts just short of the crossing).
+    accel = abs(system.k * system.b1 * delta)
+    h_first = math.sqrt(math.pi / accel) if accel > 0.0 else h0
     for deg in (90, 180, 360):
-        t_hit = heading_crossing(pw, sign, deg * RAD, t_prev, t_limit, h0, h_max, known)
+        step = h_first if deg == 90 else h0
+        t_hit = heading_crossing(pw, sign, deg * RAD, t_prev, t_limit, step, h_max, known)
         if t_hit is None:
             break
         events[f"t{deg}"] = t_hit
