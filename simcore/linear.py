@@ -401,6 +401,13 @@ class Piecewise:
             else:
                 e1 = np.exp(sy.lam1 * tau)
             e2 = np.exp(sy.lam2 * tau)
+            if rv[1] == 0.0 and rr[1] == 0.0 and rp[2] == 0.0:
+                # A hold piece (constant rudder): no polynomial terms beyond psi's linear one.
+                out[0] = rv[3] * e1 + rv[4] * e2 + rv[0]
+                out[1] = rr[3] * e1 + rr[4] * e2 + rr[0]
+                out[2] = rp[3] * e1 + rp[4] * e2 + (rp[0] + rp[1] * tau)
+                out[3] = rd[0]
+                return out
             out[0] = rv[0] + rv[1] * tau + rv[3] * e1 + rv[4] * e2
             out[1] = rr[0] + rr[1] * tau + rr[3] * e1 + rr[4] * e2
             out[2] = rp[0] + (rp[1] + rp[2] * tau) * tau + rp[3] * e1 + rp[4] * e2

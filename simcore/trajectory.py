@@ -85,8 +85,11 @@ def integrate_track(pw: Piecewise, boundaries: FloatArray, rate: float,
     e_nodes = ((fine[j] + e_half)[:, None] + e_half[:, None] * xi).ravel()
     nb, nn = boundaries.size, nodes.size
     v, r, psi, delta = pw.evaluate(np.concatenate((boundaries, nodes, e_nodes)))
-    rate_c = np.exp(1j * psi[nb:]) * (1.0 + 1j * v[nb:])
-    rate_c *= pw.system.speed_m_s
+    rate_c = np.empty(psi.size - nb, dtype=np.complex128)
+    rate_c.imag = psi[nb:]
+    rate_c.real = 0.0
+    np.exp(rate_c, out=rate_c)
+    rate_c *= pw.system.speed_m_s * (1.0 + 1j * v[nb:])
     panels = (rate_c[:nn].reshape(-1, n) * wts).sum(axis=1)
     fine_xy = np.empty(fine.size, dtype=np.complex128)
     fine_xy[0] = 0.0
