@@ -116,9 +116,12 @@ class Connection:
             self.writer.close()
 
 
-async def load(port: int, method: str, path: str, body: bytes, clients: int, total: int
-               ) -> tuple[float, list[float], int]:
-    """Run ``total`` requests over ``clients`` connections; (elapsed_s, latencies_s, errors)."""
+async def load(port: int, method: str, path: str, body: bytes | list[bytes], clients: int,
+               total: int) -> tuple[float, list[float], int]:
+    """Run ``total`` requests over ``clients`` connections; (elapsed_s, latencies_s, errors).
+
+    ``body`` may be a list: request i sends ``body[i % len(body)]``."""
+    bodies = body if isinstance(body, list) else [body]
     connections = [Connection("127.0.0.1", port) for _ in range(clients)]
     await asyncio.gather(*(c.open() for c in connections))
     latencies: list[float] = []
@@ -130,7 +133,7 @@ async def load(port: int, method: str, path: str, body: bytes, clients: int, tot
         while remaining > 0:
             remaining -= 1
             start = time.perf_counter()
-            status, _ = await conn.request(method, path, body)
+            status, _ = await conn.request(method, path, bodies[remaining % len(bodies)])
             latencies.append(time.perf_counter() - start)
             if status >= 400:
                 errors += 1
@@ -214,6 +217,13 @@ def main() -> int:
                      args.requests))
             label = "POST /api/v1/simulations" + (" (no series)" if args.no_series else "")
             p = report(label, elapsed, latencies, errors)
+            # Every request different (speed varies): no result-cache hits, simcore runs each time.
+            varied = [json.dumps({**body, "manoeuvre": {**body["manoeuvre"],
+                                                        "speed_kn": 10 + i * 0.001}}).encode()
+                      for i in range(args.requests)]
+            report("  same, all distinct requests",
+                   *asyncio.run(load(server.port, "POST", "/api/v1/simulations", varied,
+                                     args.clients, args.requests)))
             print(f"ratio POST/healthz: {p / h:.2f} (aim >= 0.50); "
                   f"POST p99 {percentile(latencies, 0.99) * 1e3:.1f} ms (aim <= 100 ms)")
             json_bytes, disk_bytes, rows = stored_bytes_per_run(Path(tmp) / "var" / "shiplab.db")

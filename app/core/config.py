@@ -74,6 +74,7 @@ class Settings(BaseSettings):
     max_body_bytes: int = Field(default=131_072, ge=1024)
     max_duration_s: float = Field(default=7200.0, gt=0)
     max_series_points: int = Field(default=5000, ge=10)
+    min_series_dt_s: float = Field(default=0.01, gt=0)
     sim_timeout_s: float = Field(default=20.0, gt=0)
     sim_workers: int = Field(default=2, ge=1, le=64)
     # Simulations waiting for a worker beyond this are refused with 503 instead of queueing forever.

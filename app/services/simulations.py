@@ -66,6 +66,9 @@ def check_bounds(request: dict[str, Any], settings: Settings) -> None:
         errors.append({"loc": ["manoeuvre", "duration_s"], "type": "too_long",
                        "msg": f"at most {settings.max_duration_s:g} s on this server"})
     series_dt = (request.get("output") or {}).get("series_dt_s")
+    if isinstance(series_dt, int | float) and series_dt < settings.min_series_dt_s:
+        errors.append({"loc": ["output", "series_dt_s"], "type": "too_small",
+                       "msg": f"at least {settings.min_series_dt_s:g} s on this server"})
     if isinstance(duration, int | float) and isinstance(series_dt, int | float) and series_dt > 0:
         points = duration / series_dt + 1
         if points > settings.max_series_points:

@@ -69,6 +69,11 @@ def test_bounds_refuse_long_runs_and_dense_series(env: tuple[Session, Settings])
              "output": {"series_dt_s": 0.001}}
     with pytest.raises(service.RequestTooLarge):
         service.check_bounds(dense, settings)
+    # Without a duration the point count is unknown up front: a tiny spacing is refused as such.
+    tiny = {**REQUESTS[0], "output": {"series_dt_s": 5e-324}}
+    with pytest.raises(service.RequestTooLarge) as info:
+        service.check_bounds(tiny, settings)
+    assert info.value.errors[0]["type"] == "too_small"
 
 
 def test_cursor_round_trip_and_garbage() -> None:
