@@ -36,15 +36,23 @@ async def get_app_settings(request: Request) -> Settings:
 SettingsDep = Annotated[Settings, Depends(get_app_settings)]
 
 
+def open_session(settings: Settings) -> Session:
+    return get_session_factory(str(settings.database_url))()
+
+
+async def close_session(session: Session) -> None:
+    if session.in_transaction():  # a rollback may touch the database: not on the event loop
+        await run_in_threadpool(session.close)
+    else:
+        session.close()
+
+
 async def get_db(settings: SettingsDep) -> AsyncIterator[Session]:
-    session = get_session_factory(str(settings.database_url))()
+    session = open_session(settings)
     try:
         yield session
     finally:
-        if session.in_transaction():
-            await run_in_threadpool(session.close)
-        else:
-            session.close()
+        await close_session(session)
 
 
 DbSession = Annotated[Session, Depends(get_db)]

@@ -7,6 +7,7 @@ guest, so a misconfigured autograder notices at once.
 
 from __future__ import annotations
 
+from collections.abc import AsyncIterator
 from dataclasses import dataclass
 from typing import Annotated
 
@@ -14,7 +15,14 @@ from fastapi import Depends, Request
 from sqlalchemy.orm import Session
 
 from app.api.problems import Problem
-from app.deps import DbSession, resolve_owner
+from app.core.config import Settings
+from app.deps import (
+    DbSession,
+    close_session,
+    get_app_settings,
+    open_session,
+    resolve_owner,
+)
 from app.store import repo
 from app.store.db import release, run_read
 from app.store.models import ApiToken, Course, Owner
@@ -119,3 +127,40 @@ async def api_reader(request: Request, db: DbSession) -> Owner | None:
 
 Client = Annotated[ApiClient, Depends(api_client)]
 Reader = Annotated[Owner | None, Depends(api_reader)]
+
+
+@dataclass(frozen=True)
+class ApiContext:
+    """Settings, a database session and the caller, from ONE dependency.
+
+    FastAPI's per-dependency bookkeeping is a large share of a request's CPU on the hot
+    endpoints; resolving the three together is measurably cheaper than chaining
+    SettingsDep → DbSession → Client."""
+
+    settings: Settings
+    db: Session
+    client: ApiClient | None
+    reader: Owner | None
+
+
+async def writer_context(request: Request) -> AsyncIterator[ApiContext]:
+    settings = await get_app_settings(request)
+    db = open_session(settings)
+    try:
+        client = await api_client(request, db)
+        yield ApiContext(settings, db, client, client.owner)
+    finally:
+        await close_session(db)
+
+
+async def reader_context(request: Request) -> AsyncIterator[ApiContext]:
+    settings = await get_app_settings(request)
+    db = open_session(settings)
+    try:
+        yield ApiContext(settings, db, None, await api_reader(request, db))
+    finally:
+        await close_session(db)
+
+
+ClientContext = Annotated[ApiContext, Depends(writer_context)]
+ReaderContext = Annotated[ApiContext, Depends(reader_context)]

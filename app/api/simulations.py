@@ -7,12 +7,11 @@ from typing import Annotated, Any
 from fastapi import APIRouter, Header, Path, Query
 from pydantic import BaseModel, ConfigDict
 
-from app.api.auth import Client, Reader
+from app.api.auth import ClientContext, ReaderContext
 from app.api.fastjson import FastJSONResponse
 from app.api.problems import Problem, validation_problem
 from app.api.responses import problems
 from app.api.schemas import RunPage, SimulationRequest
-from app.deps import DbSession, SettingsDep
 from app.services import simulations as service
 from app.services.runner import Overloaded, SimulationFailed
 
@@ -61,9 +60,10 @@ def translate(exc: Exception) -> Problem | None:
              responses={201: {"model": SimulationResult,
                               "headers": {"Location": {"schema": {"type": "string"}}}},
                         **problems(400, 401, 403, 413, 422, 503)})
-async def create_simulation(body: SimulationRequest, db: DbSession, client: Client,
-                            settings: SettingsDep,
+async def create_simulation(body: SimulationRequest, ctx: ClientContext,
                             idempotency_key: IdempotencyKeyHeader = None) -> FastJSONResponse:
+    db, client, settings = ctx.db, ctx.client, ctx.settings
+    assert client is not None
     try:
         created = await service.create_simulation_result(
             db, owner_id=client.owner.id, request=body.to_simcore(),
@@ -81,8 +81,9 @@ async def create_simulation(body: SimulationRequest, db: DbSession, client: Clie
 
 @router.get("/{run_id}", summary="One of your runs (series regenerated)", response_model=None,
             responses={200: {"model": SimulationResult}, **problems(401, 404, 422, 503)})
-async def read_simulation(run_id: RunId, db: DbSession, owner: Reader,
+async def read_simulation(run_id: RunId, ctx: ReaderContext,
                           include_series: bool = True) -> FastJSONResponse:
+    db, owner = ctx.db, ctx.reader
     if owner is None:
         raise Problem(404, f"No run {run_id} of yours.", type_name="not-found")
     try:
@@ -97,7 +98,7 @@ async def read_simulation(run_id: RunId, db: DbSession, owner: Reader,
 @router.get("", summary="Your runs, newest first", response_model=RunPage,
             responses=problems(401, 422))
 async def list_simulations(
-    db: DbSession, owner: Reader,
+    ctx: ReaderContext,
     limit: Annotated[int, Query(ge=1, le=service.MAX_PAGE)] = 20,
     cursor: Annotated[str | None, Query(max_length=32, description="next_cursor of the "
                                                                    "previous page")] = None,
@@ -108,6 +109,6 @@ async def list_simulations(
         raise Problem(422, "The cursor is not one this server issued.",
                       type_name="validation", errors=[{"loc": ["query", "cursor"],
                       "field": "cursor", "msg": "invalid cursor", "type": "invalid"}]) from None
-    if owner is None:
+    if ctx.reader is None:
         return {"items": [], "next_cursor": None}
-    return await service.list_simulations_async(db, owner.id, limit, cursor)
+    return await service.list_simulations_async(ctx.db, ctx.reader.id, limit, cursor)

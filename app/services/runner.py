@@ -17,6 +17,8 @@ from collections import OrderedDict
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
+import orjson
+
 log = logging.getLogger("shiplab.runner")
 
 
@@ -58,8 +60,7 @@ class SimRunner:
 
 def request_key(request: dict[str, Any]) -> str:
     """Canonical SHA-256 of a request (also the idempotency fingerprint)."""
-    text = json.dumps(request, sort_keys=True, separators=(",", ":"), allow_nan=False)
-    return hashlib.sha256(text.encode()).hexdigest()
+    return hashlib.sha256(orjson.dumps(request, option=orjson.OPT_SORT_KEYS)).hexdigest()
 
 
 class ResultCache:

@@ -20,14 +20,16 @@ from dataclasses import dataclass
 from datetime import UTC, datetime
 from typing import Any
 
+from sqlalchemy import insert
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
 from app.core.config import Settings, get_settings
 from app.services.runner import CACHE, get_runner, request_key, simulate_cached
 from app.store import repo
+from app.store.base import utcnow
 from app.store.db import release, run_read
-from app.store.models import Run
+from app.store.models import IdempotencyKey, Run
 from app.store.writer import get_writer
 
 ENDPOINT_SIMULATIONS = "POST /api/v1/simulations"
@@ -100,7 +102,7 @@ def iso_utc(moment: datetime) -> str:
     return moment.astimezone(UTC).isoformat().replace("+00:00", "Z")
 
 
-def _run_body(run: Run, response: dict[str, Any] | None) -> dict[str, Any]:
+def _run_body(run: Run | RunRecord, response: dict[str, Any] | None) -> dict[str, Any]:
     body: dict[str, Any] = {
         "id": run.id,
         "created_at": iso_utc(run.created_at),
@@ -120,18 +122,46 @@ def _run_body(run: Run, response: dict[str, Any] | None) -> dict[str, Any]:
     return body
 
 
+@dataclass
+class RunRecord:
+    """What a create returns: the stored columns of the new run (no ORM instance needed)."""
+
+    id: int
+    owner_id: int
+    course_id: int | None
+    request: dict[str, Any]
+    metrics: dict[str, Any]
+    criteria: list[Any]
+    warnings: list[Any]
+    simcore_version: str
+    created_at: datetime
+
+
+RUN_INSERT = insert(Run.__table__)
+KEY_INSERT = insert(IdempotencyKey.__table__)
+
+
 def _insert_run(db: Session, *, owner_id: int, course_id: int | None, request: dict[str, Any],
-                response: dict[str, Any], idempotency_key: str | None, request_hash: str) -> Run:
-    """Writer-thread half of a create (committed by the group writer)."""
-    run = repo.add_run(db, owner_id=owner_id, course_id=course_id, request=request,
-                       metrics=response.get("metrics") or {},
-                       criteria=response.get("criteria") or [],
-                       warnings=response.get("warnings") or [],
-                       simcore_version=str(response.get("version", "")))
+                response: dict[str, Any], idempotency_key: str | None, request_hash: str
+                ) -> RunRecord:
+    """Writer-thread half of a create (committed by the group writer).
+
+    A prepared Core insert with bound parameters rather than the ORM unit of work: the writer
+    thread shares the GIL with the event loop, and an ORM flush costs several times the CPU of
+    the INSERT it emits."""
+    values = {"owner_id": owner_id, "course_id": course_id, "request": request,
+              "metrics": response.get("metrics") or {},
+              "criteria": response.get("criteria") or [],
+              "warnings": response.get("warnings") or [],
+              "simcore_version": str(response.get("version", "")), "created_at": utcnow()}
+    connection = db.connection()
+    result = connection.execute(RUN_INSERT, values)
+    run = RunRecord(id=int(result.inserted_primary_key[0]), **values)
     if idempotency_key is not None:
-        repo.add_idempotency_key(db, scope=f"owner:{owner_id}", key=idempotency_key,
-                                 endpoint=ENDPOINT_SIMULATIONS, request_hash=request_hash,
-                                 run_id=run.id)
+        connection.execute(KEY_INSERT, {
+            "scope": f"owner:{owner_id}", "key": idempotency_key,
+            "endpoint": ENDPOINT_SIMULATIONS, "request_hash": request_hash, "run_id": run.id,
+            "created_at": run.created_at})
     return run
 
 

@@ -16,6 +16,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, TypeVar
 
+import orjson
 from sqlalchemy import Engine, create_engine, event, text
 from sqlalchemy.engine import make_url
 from sqlalchemy.orm import Session, sessionmaker
@@ -50,6 +51,11 @@ def _sqlite_pragmas(dbapi_connection, _record) -> None:  # type: ignore[no-untyp
     cursor.close()
 
 
+def _json_text(value: object) -> str:
+    # orjson: several times faster than json.dumps for the run columns (same JSON).
+    return orjson.dumps(value).decode()
+
+
 def make_engine(url: str) -> Engine:
     url = normalise_url(url)
     parsed = make_url(url)
@@ -64,13 +70,14 @@ def make_engine(url: str) -> Engine:
             pool_size=32,
             max_overflow=64,
             pool_timeout=POOL_TIMEOUT_S,
+            json_serializer=_json_text,
         )
         event.listen(engine, "connect", _sqlite_pragmas)
         # pysqlite opens a transaction only before the first write, so reads never hold a snapshot
         # that a later write would have to upgrade; writers wait on busy_timeout.
         return engine
     return create_engine(url, pool_size=10, max_overflow=20, pool_timeout=POOL_TIMEOUT_S,
-                         pool_pre_ping=True)
+                         pool_pre_ping=True, json_serializer=_json_text)
 
 
 def get_engine(url: str) -> Engine:
