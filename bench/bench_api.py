@@ -188,10 +188,28 @@ def _has_dbstat(connection: sqlite3.Connection) -> bool:
         return False
 
 
+def interleaved(port: int, targets: list[tuple[str, str, str, bytes | list[bytes]]],
+                clients: int, total: int, rounds: int) -> dict[str, tuple[float, list[float], int]]:
+    """Each target gets ``total`` requests in ``rounds`` slices, taken in turn (order reversed
+    every other round), so a change in machine load hits all targets alike."""
+    results: dict[str, tuple[float, list[float], int]] = {
+        name: (0.0, [], 0) for name, *_ in targets}
+    per_round = max(1, total // rounds)
+    for r in range(rounds):
+        for name, method, path, body in (targets if r % 2 == 0 else targets[::-1]):
+            elapsed, latencies, errors = asyncio.run(
+                load(port, method, path, body, clients, per_round))
+            t, lat, err = results[name]
+            results[name] = (t + elapsed, lat + latencies, err + errors)
+    return results
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--clients", type=int, default=64)
     parser.add_argument("--requests", type=int, default=3000, help="requests per endpoint")
+    parser.add_argument("--rounds", type=int, default=6,
+                        help="interleaved slices per endpoint (evens out load changes)")
     parser.add_argument("--workers", type=int, default=1,
                         help="uvicorn worker processes of the server (shiplab serve --workers)")
     parser.add_argument("--no-series", action="store_true",
@@ -202,30 +220,28 @@ def main() -> int:
     if args.no_series:
         body["output"] = {"include_series": False}
     payload = json.dumps(body).encode()
+    # Every request different (the speed varies): no result-cache hits, simcore runs each time.
+    varied = [json.dumps({**body, "manoeuvre": {**body["manoeuvre"],
+                                                "speed_kn": 10 + i * 0.0001}}).encode()
+              for i in range(args.requests)]
+    label = "POST /api/v1/simulations" + (" (no series)" if args.no_series else "")
+    targets = [("GET /healthz (baseline)", "GET", "/healthz", b""),
+               (label, "POST", "/api/v1/simulations", payload),
+               ("  same, all distinct requests", "POST", "/api/v1/simulations", varied)]
     with tempfile.TemporaryDirectory() as tmp:
         server = ServeProcess(Path(tmp) / "var", args.workers).start()
         try:
             asyncio.run(load(server.port, "GET", "/healthz", b"", 8, 200))  # warm-up
             asyncio.run(load(server.port, "POST", "/api/v1/simulations", payload, 8, 100))
-            print(f"{args.clients} clients, {args.requests} requests per endpoint, "
-                  f"server: shiplab serve --workers {args.workers} on {server.url}")
-            h = report("GET /healthz (baseline)",
-                       *asyncio.run(load(server.port, "GET", "/healthz", b"", args.clients,
-                                         args.requests)))
-            elapsed, latencies, errors = asyncio.run(
-                load(server.port, "POST", "/api/v1/simulations", payload, args.clients,
-                     args.requests))
-            label = "POST /api/v1/simulations" + (" (no series)" if args.no_series else "")
-            p = report(label, elapsed, latencies, errors)
-            # Every request different (speed varies): no result-cache hits, simcore runs each time.
-            varied = [json.dumps({**body, "manoeuvre": {**body["manoeuvre"],
-                                                        "speed_kn": 10 + i * 0.001}}).encode()
-                      for i in range(args.requests)]
-            report("  same, all distinct requests",
-                   *asyncio.run(load(server.port, "POST", "/api/v1/simulations", varied,
-                                     args.clients, args.requests)))
+            print(f"{args.clients} clients, {args.requests} requests per endpoint in "
+                  f"{args.rounds} interleaved rounds, server: shiplab serve --workers "
+                  f"{args.workers} on {server.url}")
+            results = interleaved(server.port, targets, args.clients, args.requests, args.rounds)
+            rates = {name: report(name, *result) for name, result in results.items()}
+            h, p = rates[targets[0][0]], rates[label]
+            post_latencies = results[label][1]
             print(f"ratio POST/healthz: {p / h:.2f} (aim >= 0.50); "
-                  f"POST p99 {percentile(latencies, 0.99) * 1e3:.1f} ms (aim <= 100 ms)")
+                  f"POST p99 {percentile(post_latencies, 0.99) * 1e3:.1f} ms (aim <= 100 ms)")
             json_bytes, disk_bytes, rows = stored_bytes_per_run(Path(tmp) / "var" / "shiplab.db")
             projected_gb = disk_bytes * 100_000 * 50 / 1e9
             print(f"storage: {rows} runs, {json_bytes:.0f} B of column data per run, "
