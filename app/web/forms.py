@@ -62,7 +62,8 @@ def _text(value: Any) -> str:
     return str(value)
 
 
-def _flatten(request: Mapping[str, Any]) -> dict[str, Any]:
+def flatten_request(request: Mapping[str, Any]) -> dict[str, Any]:
+    """{"ship": {"length_m": 82.8}} -> {"ship.length_m": 82.8} (the form's field names)."""
     flat: dict[str, Any] = {}
     ship = dict(request.get("ship") or {})
     for key, value in (ship.pop("derivatives", None) or {}).items():
@@ -92,7 +93,7 @@ def preset_state(preset_name: str, ship_block: Mapping[str, Any]) -> FormState:
     state = default_state()
     state.preset = preset_name
     request = {"ship": ship_block, "manoeuvre": preset_manoeuvre(preset_name)}
-    for name, value in _flatten(request).items():
+    for name, value in flatten_request(request).items():
         if name in all_fields():
             state.values[name] = _text(value)
     return state
@@ -103,7 +104,7 @@ def state_from_request(request: Mapping[str, Any]) -> FormState:
     state = default_state()
     ship = request.get("ship") or {}
     state.preset = str(ship.get("preset") or "")
-    for name, value in _flatten(request).items():
+    for name, value in flatten_request(request).items():
         if name in all_fields():
             state.values[name] = _text(value)
     return state

@@ -20,6 +20,8 @@ from app.services.runner import Overloaded, SimulationFailed
 from app.web import paper
 from app.web.charts import build_chart_data, column_labels, sample_rows, series_keys
 from app.web.config import get_web_settings
+from app.web.fields import all_fields
+from app.web.forms import flatten_request
 from app.web.i18n import gettext as _
 from app.web.present import describe_request, metric_rows, model_rows
 from app.web.templating import render
@@ -122,7 +124,28 @@ async def run_page(
         if paper.is_paper_setup(run_request) else None,
         "paper_explanation": paper.explanation(),
         "fixed_step_dt_s": paper.FIXED_STEP_DT_S,
+        "inputs": run_inputs(run_request),
     })
+
+
+def run_inputs(run_request: dict[str, Any]) -> list[dict[str, Any]]:
+    """What the student asked for, in the form's words (a preset's other values are implied)."""
+    fields = all_fields()
+    rows = []
+    ship = run_request.get("ship") or {}
+    if ship.get("preset"):
+        rows.append({"label": _("Ship preset"), "value": ship["preset"], "unit": ""})
+    for name, value in flatten_request(run_request).items():
+        spec = fields.get(name)
+        if spec is None or name == "ship.preset":
+            continue
+        if spec.kind == "select":
+            value = dict(spec.choices).get(str(value), value)
+        elif value is None:
+            value = {"manoeuvre.rudder_rate_deg_s": _("step rudder"),
+                     "manoeuvre.duration_s": _("until the manoeuvre is complete")}.get(name, "–")
+        rows.append({"label": spec.label, "value": value, "unit": spec.unit})
+    return rows
 
 
 def _download_name(run_id: str, ext: str) -> str:

@@ -249,3 +249,24 @@ def test_update_estimates_without_running(page: Any) -> None:
     # Enter in a field runs the simulation (Run is the form's default button).
     page.press("#f-manoeuvre-speed_kn", "Enter")
     page.wait_for_url("**/runs/*")
+
+
+def test_rerun_with_edited_parameters(page: Any) -> None:
+    page.goto("/?preset=paper-table1")
+    page.fill("#f-manoeuvre-rudder_deg", "-25")
+    page.fill("#f-manoeuvre-rudder_rate_deg_s", "2.3")
+    page.click("#run-button")
+    page.wait_for_selector(CHART_DRAWN)
+    first = page.url.rsplit("/", 1)[-1]
+    page.click("text=Re-run with edited parameters")
+    assert page.input_value("#f-manoeuvre-rudder_deg") == "-25"
+    assert page.input_value("#f-manoeuvre-rudder_rate_deg_s") == "2.3"
+    page.fill("#f-manoeuvre-speed_kn", "18")
+    page.click("#run-button")
+    page.wait_for_selector(CHART_DRAWN)
+    second = page.url.rsplit("/", 1)[-1]
+    assert second != first
+    request = api_run(page, second)["request"]
+    assert request["manoeuvre"]["speed_kn"] == 18.0
+    assert request["manoeuvre"]["rudder_deg"] == -25.0
+    assert request["manoeuvre"]["rudder_rate_deg_s"] == 2.3
