@@ -5,7 +5,8 @@
 Prints (1) the gzipped bytes of the JS and CSS a results page loads, as a ratio of the 600 KB
 budget, and (2) the time from navigation start to the trajectory chart drawn (a performance mark
 set by static/js/charts.js), cold (empty cache) and warm (cached static files), each as a ratio
-of a baseline measured in the same process: the same page's DOMContentLoaded.
+of a baseline measured in the same navigation: the moment the page's HTML has arrived
+(``responseEnd``: server work and transfer, before any script ran).
 """
 
 from __future__ import annotations
@@ -59,7 +60,7 @@ def chart_times(base_url: str, runs: int) -> dict[str, list[float]]:
     from playwright.sync_api import sync_playwright
 
     found: dict[str, list[float]] = {
-        f"{what}_{label}": [] for what in ("dcl", "chart", "all") for label in ("cold", "warm")
+        f"{what}_{label}": [] for what in ("html", "chart", "all") for label in ("cold", "warm")
     }
     with sync_playwright() as playwright:
         browser = playwright.chromium.launch(executable_path="/usr/bin/chromium",
@@ -80,13 +81,13 @@ def chart_times(base_url: str, runs: int) -> dict[str, list[float]]:
                 page.goto(url)
                 page.wait_for_selector("[data-chart='rudder'][data-drawn='true']")
                 timing = page.evaluate(
-                    "() => ({dcl: performance.getEntriesByType('navigation')[0]"
-                    ".domContentLoadedEventEnd, chart: performance"
+                    "() => ({html: performance.getEntriesByType('navigation')[0]"
+                    ".responseEnd, chart: performance"
                     ".getEntriesByName('shiplab:chart:trajectory')[0].startTime,"
                     " all: Math.max(...performance.getEntriesByType('mark')"
                     ".filter(m => m.name.startsWith('shiplab:chart:')).map(m => m.startTime))})"
                 )
-                for what in ("dcl", "chart", "all"):
+                for what in ("html", "chart", "all"):
                     found[f"{what}_{label}"].append(float(timing[what]))
             context.close()
         browser.close()
@@ -111,12 +112,12 @@ def main() -> int:
     print(f"  JS+CSS {js_css / 1024:7.1f} KB = {js_css / BUDGET_BYTES:.2f} x the 600 KB budget")
     print(f"navigation -> trajectory chart drawn (median of {args.runs}, loopback):")
     for label in ("cold", "warm"):
-        dcl = statistics.median(times[f"dcl_{label}"])
+        html = statistics.median(times[f"html_{label}"])
         chart = statistics.median(times[f"chart_{label}"])
         every = statistics.median(times[f"all_{label}"])
         print(f"  {label}: trajectory {chart:7.1f} ms, all 5 charts {every:7.1f} ms "
-              f"(baseline DOMContentLoaded {dcl:6.1f} ms; ratios {chart / dcl:.2f}, "
-              f"{every / dcl:.2f})")
+              f"(baseline: HTML received at {html:6.1f} ms; ratios {chart / html:.2f}, "
+              f"{every / html:.2f})")
     return 0
 
 
