@@ -142,7 +142,8 @@ def build_chart_data(
 
     crossings = {angle: heading_crossing(series, angle) for angle in HEADING_EVENTS_DEG}
     for angle, point in crossings.items():
-        if point is not None:
+        # Heading-change points mean something for a turn from a straight course only.
+        if point is not None and kind == "turning_circle":
             data["events"].append({"label": f"{angle:.0f}°", **point})
 
     turn_sign = 1.0

@@ -34,10 +34,27 @@ def metric_labels() -> dict[str, str]:
         "second_overshoot_deg": _("Second overshoot angle"),
         "initial_turning_time_s": _("Initial turning time"),
         "time_to_second_execute_s": _("Time to second rudder execute"),
+        "steady_yaw_rate_deg_s": _("Steady yaw rate"),
+        "steady_drift_angle_deg": _("Steady drift angle"),
+        "duration_s": _("Simulated time"),
+        "initial_yaw_rate_deg_s": _("Yaw rate when the rudder is returned to zero"),
+        "final_yaw_rate_deg_s": _("Residual yaw rate at the end"),
+        "yaw_rate_ratio": _("Residual / initial yaw rate (0: stable)"),
+        "heading_change_deg": _("Heading change after the rudder returned"),
+        "yaw_rate_gain_deg_s_per_deg": _("Yaw-rate gain: steady yaw rate per degree of rudder"),
+        "points": _("Rudder angles simulated"),
+        "time_to_heading_s": _("Time to the heading change"),
+        "advance_at_heading_m": _("Advance at the heading change"),
+        "transfer_at_heading_m": _("Transfer at the heading change"),
+        "distance_travelled_m": _("Distance travelled"),
+        "distance_travelled_over_length": _("Distance travelled / L"),
+        "time_to_check_yaw_s": _("Time to check yaw"),
+        "advance_at_second_execute_m": _("Advance at second rudder execute"),
     }
 
 
 _SUFFIX_UNITS = (
+    ("_deg_s_per_deg", "(°/s)/°"), ("_ratio", "–"), ("points", ""),
     ("_deg_s", "°/s"), ("_m_s", "m/s"), ("_over_length", "–"), ("_deg", "°"), ("_kn", "kn"),
     ("_m", "m"), ("_s", "s"),
 )

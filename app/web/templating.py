@@ -28,6 +28,8 @@ def format_number(value: Any, digits: int = 4) -> str:
         return "–"
     if value == 0:
         return "0"
+    if isinstance(value, int) or (value.is_integer() and abs(value) < 1e4):
+        return f"{int(value):,}".replace(",", "\u202f")  # a count or a round number: no ".000"
     magnitude = math.floor(math.log10(abs(value)))
     decimals = max(0, digits - 1 - magnitude)
     if abs(value) < 1e-3 or abs(value) >= 1e7:

@@ -133,6 +133,8 @@ def test_units_and_minutes() -> None:
     assert unit_of("r_deg_s") == "°/s"
     assert unit_of("advance_m") == "m"
     assert unit_of("first_overshoot_deg") == "°"
+    assert unit_of("yaw_rate_gain_deg_s_per_deg") == "(°/s)/°"
+    assert unit_of("yaw_rate_ratio") == "–"
     row = next(r for r in metric_rows({"time_to_180_deg_s": 120.0}))
     assert row.minutes == 2.0
 
@@ -143,6 +145,7 @@ def test_number_format() -> None:
     assert format_number(None) == "–"
     assert format_number(float("nan")) == "–"
     assert format_number(12345.678) == "12\u202f346"
+    assert format_number(12.0) == "12"
 
 
 def test_frame_ancestors_hook(monkeypatch: pytest.MonkeyPatch) -> None:
