@@ -13,7 +13,7 @@ from typing import Any
 from . import limits
 from .errors import InvalidRequest, field_error
 from .limits import FIELDS, Limit
-from .presets import get_preset, preset_names
+from .presets import preset_names, preset_ship
 
 Loc = list[str | int]
 
@@ -105,6 +105,11 @@ def _fmt(x: float) -> str:
 
 def _number(value: Any, loc: Loc, limit: Limit, errors: _Errors) -> float | None:
     """A finite float inside ``limit``, or None after recording why not."""
+    # Fast path: the common valid case without building any message.
+    if type(value) is float or type(value) is int:
+        x = float(value)
+        if limit.min < x <= limit.max and math.isfinite(x):
+            return x
     name = str(loc[-1])
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         errors.add(loc, f"{name} must be a number, got {type(value).__name__}", "not_a_number")
@@ -159,12 +164,11 @@ def parse_ship(block: Any, errors: _Errors | None = None) -> ShipParticulars:
                  "unknown_preset")
         preset = None
     else:
-        merged.update(get_preset(preset))
+        merged.update(preset_ship(preset))
     merged.update({k: v for k, v in raw.items() if k != "preset" and v is not None})
 
     values: dict[str, float] = {}
-    for name in SHIP_FIELDS:
-        limit = FIELDS[f"ship.{name}"]
+    for name, limit in _SHIP_LIMITS:
         if name not in merged:
             if limit.default is not None:
                 values[name] = limit.default
@@ -206,6 +210,7 @@ def parse_ship(block: Any, errors: _Errors | None = None) -> ShipParticulars:
     )
 
 
+_SHIP_LIMITS: tuple[tuple[str, Limit], ...] = tuple((n, FIELDS[f"ship.{n}"]) for n in SHIP_FIELDS)
 _PLACEHOLDER_SHIP = ShipParticulars(1.0, 0.1, 0.05, 0.5, 1.0, 0.0, 0.25, 1025.0, 1.0, 0.02, -0.5)
 
 

@@ -58,23 +58,30 @@ def march_steps(system: LinearSystem, delta_rad: float) -> tuple[float, float]:
     if r_ref <= 0.0:
         r_ref = abs(system.k * system.b1 * delta_rad) / max(fast, 1e-12)
     h_heading = (0.5 * math.pi) / max(r_ref, 1e-12)
-    h_max = h_heading
-    if system.kind == "complex":
-        h_max = min(h_max, 0.5 * math.pi / system.omega)
-    h0 = min(h_max, 1.0 / max(fast, 1e-12))
+    # Real eigenvalues: heading and yaw rate are sums of two exponentials and a polynomial, and
+    # every search starts where its function is monotone, so steps need no upper bound.
+    h_max = math.inf
+    if system.kind != "real":
+        h_max = min(h_heading, 0.5 * math.pi / system.omega if system.omega else h_heading)
+    h0 = min(h_heading, 1.0 / max(fast, 1e-12))
     return h0, h_max
 
 
 def heading_crossing(pw: Piecewise, sign: float, target_rad: float, t_from: float,
-                     t_max: float, h0: float, h_max: float) -> float | None:
-    """First time after ``t_from`` at which sign * psi reaches ``target_rad``."""
+                     t_max: float, h0: float, h_max: float,
+                     known: tuple[float, float] | None = None) -> float | None:
+    """First time after ``t_from`` at which sign * psi reaches ``target_rad``.
+
+    ``known`` = (sign * psi, sign * dpsi/dt) at ``t_from`` if the caller has them.
+    """
     k = pw.system.k
 
     def f(t: float) -> tuple[float, float]:
         _, r, psi, _ = pw.state(t)
         return sign * psi - target_rad, sign * k * r
 
-    return first_crossing(f, t_from, t_max, h0, h_max)
+    start = None if known is None else (known[0] - target_rad, known[1])
+    return first_crossing(f, t_from, t_max, h0, h_max, start)
 
 
 def yaw_rate_zero(pw: Piecewise, sign: float, t_from: float, t_max: float, h0: float,

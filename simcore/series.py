@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -18,7 +19,10 @@ def sample_times(t_end: float, output: OutputOptions) -> FloatArray:
     step (the last interval may be shorter so that t_end itself is a sample).
     """
     if output.series_dt_s is None:
-        return np.linspace(0.0, t_end, limits.DEFAULT_SERIES_POINTS)
+        n = limits.DEFAULT_SERIES_POINTS
+        grid: FloatArray = np.arange(n, dtype=np.float64) * (t_end / (n - 1))
+        grid[-1] = t_end
+        return grid
     n = min(math.floor(t_end / output.series_dt_s + 1e-9), limits.MAX_SERIES_POINTS - 1)
     t: FloatArray = np.arange(n + 1, dtype=np.float64) * output.series_dt_s
     if t[-1] < t_end * (1 - 1e-12):
@@ -28,14 +32,15 @@ def sample_times(t_end: float, output: OutputOptions) -> FloatArray:
 
 def to_lists(columns: dict[str, FloatArray]) -> dict[str, list[float | None]]:
     """Plain JSON lists; a non-finite value (diverged run, infinite radius) becomes null."""
-    out: dict[str, list[float | None]] = {}
-    for name, col in columns.items():
-        arr = np.asarray(col, dtype=np.float64)
-        if np.isfinite(arr).all():
-            out[name] = arr.tolist()
-        else:
-            out[name] = [float(x) if np.isfinite(x) else None for x in arr]
-    return out
+    names = list(columns)
+    table = np.empty((len(names), len(columns[names[0]])))
+    for i, n in enumerate(names):
+        table[i] = columns[n]
+    if np.isfinite(table).all():
+        rows: list[Any] = table.tolist()
+        return dict(zip(names, rows, strict=True))
+    return {n: [float(x) if np.isfinite(x) else None for x in row]
+            for n, row in zip(names, table, strict=True)}
 
 
 def empty_series() -> dict[str, list[float | None]]:
