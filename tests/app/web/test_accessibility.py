@@ -56,11 +56,18 @@ def test_results_page_has_no_serious_violations(page: Any) -> None:
     assert blocking(violations) == []
 
 
-def test_history_page_has_no_serious_violations(page: Any) -> None:
-    page.goto("/?preset=paper-table1")
-    page.click("#run-button")
-    page.wait_for_url("**/runs/*")
+def test_history_and_overlay_pages_have_no_serious_violations(page: Any) -> None:
+    for rudder in (-35, -20):
+        assert page.request.post("/api/v1/simulations", data={
+            "ship": {"preset": "paper-table1"},
+            "manoeuvre": {"kind": "turning_circle", "speed_kn": 25, "rudder_deg": rudder},
+        }).status == 201
     page.goto("/runs")
+    assert blocking(axe_violations(page)) == []
+    page.check("#run-list tbody tr:nth-child(1) input")
+    page.check("#run-list tbody tr:nth-child(2) input")
+    page.click("#overlay-button")
+    page.wait_for_selector("[data-chart='overlay'][data-drawn='true'] svg.main-svg")
     assert blocking(axe_violations(page)) == []
 
 

@@ -24,6 +24,17 @@ def submit_paper_run(page: Any) -> str:
     return page.url.rstrip("/").rsplit("/", 1)[-1]
 
 
+def api_create(page: Any, rudder_deg: float = -35.0) -> str:
+    """A paper run made through the JSON API with the browser's own session (for tests where
+    the form is not what is under test: it saves a page load)."""
+    response = page.request.post("/api/v1/simulations", data={
+        "ship": {"preset": "paper-table1"},
+        "manoeuvre": {"kind": "turning_circle", "speed_kn": 25, "rudder_deg": rudder_deg},
+    })
+    assert response.status == 201, response.text()
+    return str(response.json()["id"])
+
+
 def api_run(page: Any, run_id: str) -> dict[str, Any]:
     # The same browser context, so the same guest session owns the run.
     response = page.request.get(f"/api/v1/simulations/{run_id}")
@@ -112,12 +123,8 @@ def test_bad_value_shows_field_message_and_keeps_input(page: Any) -> None:
 
 
 def test_overlay_of_two_runs_draws_two_traces(page: Any) -> None:
-    first = submit_paper_run(page)
-    page.goto("/?preset=paper-table1")
-    page.fill("#f-manoeuvre-rudder_deg", "-20")
-    page.click("#run-button")
-    page.wait_for_selector(CHART_DRAWN)
-    second = page.url.rsplit("/", 1)[-1]
+    first = api_create(page, -35.0)
+    second = api_create(page, -20.0)
     page.goto("/runs")
     rows = page.locator("#run-list tbody tr")
     assert rows.nth(0).get_attribute("data-run-id") == second  # newest first
@@ -146,7 +153,9 @@ def test_csv_download_matches_the_run(page: Any) -> None:
 
 
 def test_another_student_never_sees_my_run(page: Any, browser: Any, web_server: Any) -> None:
-    run_id = submit_paper_run(page)
+    run_id = api_create(page)
+    page.goto("/runs")
+    assert page.locator(f"tr[data-run-id='{run_id}']").count() == 1  # the owner sees it
     other = browser.new_context(base_url=web_server.url)
     try:
         stranger = other.new_page()
