@@ -279,3 +279,17 @@ def test_rerun_with_edited_parameters(page: Any) -> None:
     assert request["manoeuvre"]["speed_kn"] == 18.0
     assert request["manoeuvre"]["rudder_deg"] == -25.0
     assert request["manoeuvre"]["rudder_rate_deg_s"] == 2.3
+
+
+def test_derivative_override_is_used_and_marked(page: Any) -> None:
+    page.goto("/?preset=paper-table1")
+    page.click("#advanced summary")
+    page.fill("#f-ship-derivatives-Nr", "-0.0030")
+    page.click("#run-button")
+    page.wait_for_selector(CHART_DRAWN)
+    api = api_run(page, page.url.rsplit("/", 1)[-1])
+    assert api["model"]["derivatives"]["Nr"] == -0.003
+    row = page.locator("#derivatives-table tr:has(th:text-is('Nr'))")
+    assert "your value" in row.inner_text()
+    other = page.locator("#derivatives-table tr:has(th:text-is('Nv'))")
+    assert "your value" not in other.inner_text()
