@@ -23,6 +23,7 @@ TOKEN_HEADER = "x-shiplab-launch"
 TOKEN_COOKIE = "shiplab_lt"
 SALT = "shiplab.lti.launch-token.v1"
 SCRIPT_PATH = "/lti/static/launch-token.js"
+LAUNCH_PATHS = ("/lti/login", "/lti/launch", "/lti/register")
 
 
 @dataclass(frozen=True)
@@ -64,7 +65,15 @@ def add_token(url: str, token: str) -> str:
     return urlunsplit(parts._replace(query=urlencode(query)))
 
 
+SAFE_METHODS = ("GET", "HEAD", "OPTIONS")
+
+
 def _token_from_scope(scope: Scope) -> str | None:
+    """The token from the query string or header; from the cookie only for safe methods.
+
+    The cookie is ``SameSite=None`` (it must work in the LMS frame), so a cross-site form could
+    make the browser send it: a state-changing request has to name its token explicitly (our
+    forms carry it in their action URL, fetches in the header), which another site cannot."""
     for key, value in parse_qsl(scope.get("query_string", b"").decode("latin-1")):
         if key == TOKEN_PARAM:
             return value
@@ -77,7 +86,7 @@ def _token_from_scope(scope: Scope) -> str | None:
                 key, _, val = part.strip().partition("=")
                 if key == TOKEN_COOKIE:
                     cookie_token = val
-    return cookie_token
+    return cookie_token if scope.get("method", "GET") in SAFE_METHODS else None
 
 
 class LaunchTokenMiddleware:
@@ -87,6 +96,10 @@ class LaunchTokenMiddleware:
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        if scope.get("path", "").startswith(LAUNCH_PATHS):
+            # A launch opens a new session; an older token (cookie) must not leak into it.
             await self.app(scope, receive, send)
             return
         token = _token_from_scope(scope)
@@ -130,7 +143,9 @@ class _Rewriter:
         if message["type"] == "http.response.start":
             headers = MutableHeaders(scope=message)
             location = headers.get("location")
-            if location and self._same_origin(location):
+            has_token = location and TOKEN_PARAM in dict(
+                parse_qsl(urlsplit(location).query, keep_blank_values=True))
+            if location and self._same_origin(location) and not has_token:
                 headers["location"] = add_token(location, self.token)
             self.html = headers.get("content-type", "").startswith("text/html")
             if not self.html:
