@@ -19,6 +19,14 @@ _STEP_TOL = 1e-7
 
 def first_crossing(f: ValueAndSlope, t_lo: float, t_max: float, h0: float,
                    h_max: float, start: tuple[float, float] | None = None) -> float | None:
+    """As ``first_crossing_with_slope``, the time only."""
+    hit = first_crossing_with_slope(f, t_lo, t_max, h0, h_max, start)
+    return None if hit is None else hit[0]
+
+
+def first_crossing_with_slope(f: ValueAndSlope, t_lo: float, t_max: float, h0: float,
+                              h_max: float, start: tuple[float, float] | None = None,
+                              ) -> tuple[float, float] | None:
     """First t in (t_lo, t_max] where f changes from negative to >= 0, or None.
 
     Steps are predicted from the slope (Newton's step, 20 % enlarged, at least h0/1000 and at
@@ -28,7 +36,7 @@ def first_crossing(f: ValueAndSlope, t_lo: float, t_max: float, h0: float,
     """
     t, (fv, df) = t_lo, (start if start is not None else f(t_lo))
     if fv >= 0.0:
-        return t_lo
+        return t_lo, df
     h = h0
     h_min = h0 * 1e-3
     for _ in range(_MAX_MARCH):
@@ -42,7 +50,7 @@ def first_crossing(f: ValueAndSlope, t_lo: float, t_max: float, h0: float,
         t_new = min(t + step, t_max)
         fn, dn = f(t_new)
         if fn >= 0.0:
-            return refine(f, t, fv, df, t_new, fn, dn)
+            return refine_with_slope(f, t, fv, df, t_new, fn, dn)
         t, fv, df = t_new, fn, dn
     return None
 
@@ -53,27 +61,34 @@ def refine(f: ValueAndSlope, a: float, fa: float, da: float | None, b: float, fb
 
     Slopes may be unknown (None): the first iterate is then the secant point.
     """
+    return refine_with_slope(f, a, fa, da, b, fb, db)[0]
+
+
+def refine_with_slope(f: ValueAndSlope, a: float, fa: float, da: float | None, b: float,
+                      fb: float, db: float | None) -> tuple[float, float]:
+    """``refine`` that also returns the slope of f at the last evaluation (next to the root)."""
     if fb == 0.0:
-        return b
+        return b, (db if db is not None else math.nan)
     if da is not None and db is not None:
         t, ft, dt = (a, fa, da) if -fa < fb else (b, fb, db)
         t_new = t - ft / dt if dt != 0.0 else math.nan
     else:
         t_new = a - fa * (b - a) / (fb - fa)
+    t, dt = t_new, math.nan
     for _ in range(200):
         if not (a < t_new < b):
             t_new = 0.5 * (a + b)
         t = t_new
         ft, dt = f(t)
         if ft == 0.0:
-            return t
+            return t, dt
         if ft > 0.0:
             b = t
         else:
             a = t
         t_new = t - ft / dt if dt != 0.0 else math.nan
         if abs(t_new - t) <= _STEP_TOL * max(1.0, abs(t)) and a <= t_new <= b:
-            return t_new
+            return t_new, dt
         if b - a <= 4e-16 * max(1.0, abs(b)):
-            return t
-    return t
+            return t, dt
+    return t, dt

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 from .linear import LinearSystem, Piecewise
-from .roots import first_crossing
+from .roots import first_crossing, first_crossing_with_slope
 
 
 def start_rudder(system: LinearSystem, delta_rad: float, rate_rad_s: float | None,
@@ -74,6 +74,15 @@ def heading_crossing(pw: Piecewise, sign: float, target_rad: float, t_from: floa
 
     ``known`` = (sign * psi, sign * dpsi/dt) at ``t_from`` if the caller has them.
     """
+    hit = heading_crossing_with_rate(pw, sign, target_rad, t_from, t_max, h0, h_max, known)
+    return None if hit is None else hit[0]
+
+
+def heading_crossing_with_rate(pw: Piecewise, sign: float, target_rad: float, t_from: float,
+                               t_max: float, h0: float, h_max: float,
+                               known: tuple[float, float] | None = None,
+                               ) -> tuple[float, float] | None:
+    """``heading_crossing`` plus sign * dpsi/dt there (from the last Newton evaluation)."""
     k = pw.system.k
 
     def f(t: float) -> tuple[float, float]:
@@ -81,7 +90,7 @@ def heading_crossing(pw: Piecewise, sign: float, target_rad: float, t_from: floa
         return sign * psi - target_rad, sign * k * r
 
     start = None if known is None else (known[0] - target_rad, known[1])
-    return first_crossing(f, t_from, t_max, h0, h_max, start)
+    return first_crossing_with_slope(f, t_from, t_max, h0, h_max, start)
 
 
 def yaw_rate_zero(pw: Piecewise, sign: float, t_from: float, t_max: float, h0: float,

@@ -9,7 +9,7 @@ from .errors import InvalidRequest, field_error
 from .linear import LinearSystem
 from .request import Manoeuvre, OutputOptions
 from .runner import RAD, RunResult, finish
-from .schedule import heading_crossing, march_steps, start_rudder, turn_sign
+from .schedule import heading_crossing_with_rate, march_steps, start_rudder, turn_sign
 
 
 def steady_turn(system: LinearSystem, delta_rad: float) -> dict[str, float | None]:
@@ -51,12 +51,15 @@ def turning_circle(system: LinearSystem, man: Manoeuvre, output: OutputOptions) 
     h_first = math.sqrt(math.pi / accel) if accel > 0.0 else h0
     for deg in (90, 180, 360):
         step = h_first if deg == 90 else h0
-        t_hit = heading_crossing(pw, sign, deg * RAD, t_prev, t_limit, step, h_max, known)
-        if t_hit is None:
+        hit = heading_crossing_with_rate(pw, sign, deg * RAD, t_prev, t_limit, step, h_max,
+                                         known)
+        if hit is None:
             break
+        t_hit, rate_there = hit
         events[f"t{deg}"] = t_hit
         t_prev = t_hit
-        known = None
+        # The heading there is the target (to ~1e-14); the rate is from the last Newton step.
+        known = (deg * RAD, rate_there) if math.isfinite(rate_there) else None
     if man.duration_s is None:
         if "t360" not in events:
             raise cap_error("rudder_deg", "a 360 deg turn", abs(pw.state(t_limit)[2]) / RAD)
