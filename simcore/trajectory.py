@@ -85,22 +85,26 @@ def integrate_track(pw: Piecewise, boundaries: FloatArray, rate: float,
     e_nodes = ((fine[j] + e_half)[:, None] + e_half[:, None] * xi).ravel()
     nb, nn = boundaries.size, nodes.size
     v, r, psi, delta = pw.evaluate(np.concatenate((boundaries, nodes, e_nodes)))
-    rate_c = np.empty(psi.size - nb, dtype=np.complex128)
-    rate_c.imag = psi[nb:]
-    rate_c.real = 0.0
-    np.exp(rate_c, out=rate_c)
-    rate_c *= pw.system.speed_m_s * (1.0 + 1j * v[nb:])
-    panels = (rate_c[:nn].reshape(-1, n) * wts).sum(axis=1)
+    # Real arithmetic and a real matrix-vector product: a complex exponential and a reduction
+    # over the short axis each cost several times more (measured).
+    ps, vs = psi[nb:], v[nb:]
+    cp, sp = np.cos(ps), np.sin(ps)
+    x_rate = cp - vs * sp
+    y_rate = sp + vs * cp
+    u_half = pw.system.speed_m_s * half
     fine_xy = np.empty(fine.size, dtype=np.complex128)
     fine_xy[0] = 0.0
-    np.cumsum(panels * half, out=fine_xy[1:])
+    np.cumsum(np.dot(x_rate[:nn].reshape(-1, n), wts) * u_half, out=fine_xy.real[1:])
+    np.cumsum(np.dot(y_rate[:nn].reshape(-1, n), wts) * u_half, out=fine_xy.imag[1:])
     extra_xy: list[complex] = []
     if extra_t.size:
-        partial = (rate_c[nn:].reshape(-1, n) * wts).sum(axis=1) * e_half
-        extra_xy = (fine_xy[j] + partial).tolist()
+        u_e = pw.system.speed_m_s * e_half
+        px = np.dot(x_rate[nn:].reshape(-1, n), wts) * u_e
+        py = np.dot(y_rate[nn:].reshape(-1, n), wts) * u_e
+        extra_xy = (fine_xy[j] + (px + 1j * py)).tolist()
     xy = fine_xy[::m] if m > 1 else fine_xy
     return TrackIntegral(xy.real, xy.imag, (v[:nb], r[:nb], psi[:nb], delta[:nb]), nodes,
-                         rate_c[:nn].imag, extra_xy, fine, fine_xy, n)
+                         pw.system.speed_m_s * y_rate[:nn], extra_xy, fine, fine_xy, n)
 
 
 def y_at_scalar(pw: Piecewise, track: TrackIntegral, t: float) -> float:
