@@ -24,6 +24,14 @@ from app.store import repo
 
 router = APIRouter(tags=["lti"])
 RUN_LIMIT = 500
+FORMULA_START = ("=", "+", "-", "@", "\t", "\r")
+
+
+def _cell(value: Any) -> Any:
+    """Neutralise spreadsheet formulas in text cells (names and titles come from the LMS)."""
+    if isinstance(value, str) and value.startswith(FORMULA_START):
+        return "'" + value
+    return value
 
 
 def _course_data(db: DbSession, session: InstructorLaunch) -> dict[str, Any]:
@@ -91,21 +99,22 @@ async def dashboard(request: Request, db: DbSession, session: InstructorLaunch) 
 async def dashboard_csv(db: DbSession, session: InstructorLaunch) -> Response:
     data = _course_data(db, session)
     buffer = io.StringIO()
-    writer = csv.writer(buffer)
-    writer.writerow(["kind", "user_id", "name", "email", "item", "attempts_or_run_id",
+    rows: list[list[Any]] = []
+    rows.append(["kind", "user_id", "name", "email", "item", "attempts_or_run_id",
                      "score_percent", "gradebook_status", "created_at"])
     for g in data["grades"]:
         owner, box = g["owner"], g["outbox"]
-        writer.writerow(["grade", owner.user_id if owner else "", owner.name if owner else "",
+        rows.append(["grade", owner.user_id if owner else "", owner.name if owner else "",
                          owner.email if owner else "", g["link"].title or g["link"].assignment_id,
                          g["attempts"], f"{g['kept'] * 100:.1f}", box.status if box else "",
                          ""])
     for run in data["runs"]:
         owner = data["owners"].get(run.owner_id)
         kind = (run.request.get("manoeuvre") or {}).get("kind", "")
-        writer.writerow(["run", owner.user_id if owner else "", owner.name if owner else "",
+        rows.append(["run", owner.user_id if owner else "", owner.name if owner else "",
                          owner.email if owner else "", kind, run.id, "", "",
                          run.created_at.isoformat()])
+    csv.writer(buffer).writerows([[_cell(v) for v in row] for row in rows])
     return Response(buffer.getvalue(), media_type="text/csv; charset=utf-8", headers={
         "Content-Disposition": 'attachment; filename="shiplab-course.csv"',
         "Cache-Control": "no-store"})

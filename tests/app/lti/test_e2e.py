@@ -31,7 +31,7 @@ def test_student_launch_run_grade_and_score_reaches_platform(pair: Pair) -> None
                                        "resourceLinkId": "link-e2e", "resourceId":
                                        "paper-turning-circle"})
     spec = LaunchSpec(user_id="stud-e2e", roles=[LEARNER], resource_link_id="link-e2e",
-                      name="Ada Student", email="ada@example.org",
+                      name="Ada Student", email="=HYPERLINK(\"http://evil\")@example.org",
                       custom={"shiplab_assignment": "paper-turning-circle",
                               "shiplab_score_maximum": "10"})
     browser = Browser()
@@ -87,3 +87,5 @@ def test_student_launch_run_grade_and_score_reaches_platform(pair: Pair) -> None
     teacher_token = token_of(answer.headers["location"])
     csv_text = teacher.get(f"{tool.url}/lti/dashboard.csv?lt={teacher_token}")
     assert "stud-e2e" in csv_text.text and f"{expected.score * 100:.1f}" in csv_text.text
+    # an LMS-provided value that looks like a spreadsheet formula is neutralised
+    assert "'=HYPERLINK" in csv_text.text and ",=HYPERLINK" not in csv_text.text
