@@ -14,21 +14,12 @@ the tool's ``Set-Cookie`` headers are also removed from every response loaded in
 
 from __future__ import annotations
 
-import os
 import time
-from collections.abc import Iterator
 
 import pytest
 
 from tests.app.lti.flow import Pair
 from tests.support.lti_platform import LEARNER, LaunchSpec
-
-CHROMIUM = "/usr/bin/chromium"
-ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-        "--disable-component-update", "--disable-sync", "--no-first-run"]
-
-pytestmark = pytest.mark.skipif(not os.path.exists(CHROMIUM),
-                                reason="Debian chromium missing (apt-get install -y chromium)")
 
 
 @pytest.fixture
@@ -36,17 +27,6 @@ def cross_site(pair: Pair) -> Pair:
     assert pair.platform.host != "127.0.0.1"  # another site than the tool
     return pair
 
-
-@pytest.fixture(scope="module")
-def browser() -> Iterator[object]:
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as playwright:
-        chromium = playwright.chromium.launch(executable_path=CHROMIUM, args=ARGS)
-        try:
-            yield chromium
-        finally:
-            chromium.close()
 
 
 def strip_frame_cookies(context: object, tool_url: str) -> list[str]:
