@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from . import limits
+from .errors import InvalidRequest, field_error
 from .linear import FloatArray
 from .request import OutputOptions
 
@@ -23,7 +24,17 @@ def sample_times(t_end: float, output: OutputOptions) -> FloatArray:
         grid: FloatArray = np.arange(n, dtype=np.float64) * (t_end / (n - 1))
         grid[-1] = t_end
         return grid
-    n = min(math.floor(t_end / output.series_dt_s + 1e-9), limits.MAX_SERIES_POINTS - 1)
+    intervals = t_end / output.series_dt_s
+    if intervals + 1 > limits.MAX_SERIES_POINTS:
+        # Only known once the run's length is: with duration_s null the request check could not
+        # count the points. Refuse rather than silently change the spacing the student asked for.
+        shortest = t_end / (limits.MAX_SERIES_POINTS - 1)
+        raise InvalidRequest([field_error(
+            ["output", "series_dt_s"],
+            f"series_dt_s = {output.series_dt_s:g} s gives {intervals + 1:.3g} points over this "
+            f"{t_end:.1f} s run; at most {limits.MAX_SERIES_POINTS} (use at least "
+            f"{shortest:.3g} s)", "too_many_points")])
+    n = math.floor(intervals + 1e-9)
     t: FloatArray = np.arange(n + 1, dtype=np.float64) * output.series_dt_s
     if t[-1] < t_end * (1 - 1e-12):
         t = np.append(t, t_end)

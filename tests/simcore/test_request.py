@@ -145,3 +145,15 @@ def test_limits_table_covers_every_ship_and_manoeuvre_field() -> None:
     for name in MANOEUVRE_FIELDS:
         if name not in ("kind", "rudder_angles_deg"):
             assert f"manoeuvre.{name}" in simcore.limits.FIELDS
+
+
+def test_series_spacing_too_fine_for_an_open_ended_run_names_the_field() -> None:
+    # duration_s null: the run's length (and so the point count) is known only after solving.
+    request = {"ship": {"preset": "paper-table1"},
+               "manoeuvre": {"kind": "turning_circle", "speed_kn": 25, "rudder_deg": -35},
+               "output": {"series_dt_s": 5e-324}}
+    with pytest.raises(simcore.InvalidRequest) as caught:
+        simcore.simulate(request)
+    (error,) = caught.value.errors
+    assert error["loc"] == ["output", "series_dt_s"]
+    assert error["type"] == "too_many_points"
