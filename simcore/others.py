@@ -13,7 +13,7 @@ from .request import Manoeuvre, OutputOptions
 from .runner import RAD, RunResult, finish
 from .schedule import heading_crossing, march_steps, move_rudder, start_rudder, turn_sign
 from .trajectory import choose_rule, gauss_rule
-from .turning import cap_error
+from .turning import cap_error, hold_rudder
 
 
 def path_length(pw: Piecewise, t_end: float, rate_scale: float) -> float:
@@ -32,12 +32,7 @@ def path_length(pw: Piecewise, t_end: float, rate_scale: float) -> float:
 
 def initial_turning(system: LinearSystem, man: Manoeuvre, output: OutputOptions) -> RunResult:
     """Rudder ``rudder_deg`` from a straight course until the heading changed ``heading_deg``."""
-    delta = man.rudder_deg * RAD
-    rate = None if man.rudder_rate_deg_s is None else man.rudder_rate_deg_s * RAD
-    pw, _ = start_rudder(system, delta, rate)
-    sign = turn_sign(system, delta)
-    h0, h_max = march_steps(system, delta)
-    t_limit = man.duration_s if man.duration_s is not None else limits.DURATION_CAP_S
+    delta, pw, sign, h0, h_max, t_limit = hold_rudder(system, man)
     t_hit = heading_crossing(pw, sign, man.heading_deg * RAD, 0.0, t_limit, h0, h_max)
     if t_hit is None and man.duration_s is None:
         raise cap_error("heading_deg", f"a {man.heading_deg:g} deg heading change",

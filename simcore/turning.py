@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 from . import limits
 from .errors import InvalidRequest, field_error
-from .linear import LinearSystem
+from .linear import LinearSystem, Piecewise
 from .request import Manoeuvre, OutputOptions
 from .runner import RAD, RunResult, finish
 from .schedule import heading_crossing_with_rate, march_steps, start_rudder, turn_sign
@@ -35,13 +36,28 @@ def cap_error(loc_field: str, what: str, reached_deg: float) -> InvalidRequest:
         "angle or set manoeuvre.duration_s", "duration_cap")])
 
 
-def turning_circle(system: LinearSystem, man: Manoeuvre, output: OutputOptions) -> RunResult:
+class HeldRudder(NamedTuple):
+    """A rudder order from a straight course, held: what a turn-based manoeuvre starts from."""
+
+    delta_rad: float
+    pw: Piecewise
+    sign: float  # +1 for a turn to starboard (psi growing), -1 to port
+    h0: float  # first and largest step of the event-bracketing march, s
+    h_max: float
+    t_limit_s: float  # the requested duration, else the documented cap
+
+
+def hold_rudder(system: LinearSystem, man: Manoeuvre) -> HeldRudder:
     delta = man.rudder_deg * RAD
     rate = None if man.rudder_rate_deg_s is None else man.rudder_rate_deg_s * RAD
     pw, _ = start_rudder(system, delta, rate)
-    sign = turn_sign(system, delta)
     h0, h_max = march_steps(system, delta)
     t_limit = man.duration_s if man.duration_s is not None else limits.DURATION_CAP_S
+    return HeldRudder(delta, pw, turn_sign(system, delta), h0, h_max, t_limit)
+
+
+def turning_circle(system: LinearSystem, man: Manoeuvre, output: OutputOptions) -> RunResult:
+    delta, pw, sign, h0, h_max, t_limit = hold_rudder(system, man)
     events: dict[str, float] = {}
     t_prev = 0.0
     known: tuple[float, float] | None = (0.0, 0.0)  # straight course: no heading, no yaw

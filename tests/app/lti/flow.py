@@ -12,6 +12,7 @@ import os
 import re
 import subprocess
 import sys
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from urllib.parse import parse_qs, urljoin, urlparse
@@ -155,3 +156,14 @@ def shiplab(server: LiveServer, *args: str) -> subprocess.CompletedProcess[str]:
 class Pair:
     tool: LiveServer
     platform: TestPlatform
+
+
+def wait_for(predicate, timeout_s: float = 20.0):  # type: ignore[no-untyped-def]
+    """Poll ``predicate`` until it returns something truthy (the outbox posts in the background)."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(0.1)
+    raise AssertionError("condition not reached in time")

@@ -3,23 +3,12 @@
 from __future__ import annotations
 
 import re
-import time
 from typing import Any
 
 import pytest
 
-from tests.app.lti.flow import Browser, Pair, form_fields, launch, token_of
+from tests.app.lti.flow import Browser, Pair, form_fields, launch, token_of, wait_for
 from tests.support.lti_platform import INSTRUCTOR, LEARNER, LaunchSpec, Member
-
-
-def wait_for(predicate, timeout_s: float = 20.0):  # type: ignore[no-untyped-def]
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        value = predicate()
-        if value:
-            return value
-        time.sleep(0.1)
-    raise AssertionError("condition not reached in time")
 
 
 def deep_link(pair: Pair, chosen: list[str], **options: str) -> list[dict[str, Any]]:

@@ -2,27 +2,16 @@
 
 from __future__ import annotations
 
-import time
-
 import httpx
 
 from app.grading import Submission, get_assignment, grade
-from tests.app.lti.flow import Browser, Pair, launch, token_of
+from tests.app.lti.flow import Browser, Pair, launch, token_of, wait_for
 from tests.support.lti_platform import INSTRUCTOR, LEARNER, LaunchSpec
 
 PAPER_RUN = {"ship": {"preset": "paper-table1"},
              "manoeuvre": {"kind": "turning_circle", "speed_kn": 25, "rudder_deg": -35},
              "model": "linear"}
 
-
-def wait_for(predicate, timeout_s: float = 20.0):  # type: ignore[no-untyped-def]
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        value = predicate()
-        if value:
-            return value
-        time.sleep(0.1)
-    raise AssertionError("condition not reached in time")
 
 
 def test_student_launch_run_grade_and_score_reaches_platform(pair: Pair) -> None:
