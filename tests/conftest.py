@@ -33,10 +33,13 @@ def module_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[LiveServ
         server.stop()
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def browser() -> Iterator[object]:
-    """One Chromium for the whole run: Playwright's sync API allows one driver per thread, so
-    page tests and LTI browser tests must share it rather than each start their own."""
+    """One Chromium per test module, from one shared fixture.
+
+    Playwright's sync API runs an event loop in the test thread while its driver is alive: a
+    second driver (web tests' and LTI tests' own) cannot start beside it, and nothing after it may
+    call ``asyncio.run``. Module scope starts and stops it around the browser modules only."""
     if not CHROMIUM.exists():
         pytest.fail("Debian's Chromium is missing: apt-get install -y chromium (see .ci/run)")
     from playwright.sync_api import sync_playwright
