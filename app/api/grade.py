@@ -16,8 +16,8 @@ from app.api.simulations import IdempotencyKeyHeader, translate
 from app.deps import DbSession, SettingsDep
 from app.grading import Assignment, Submission, get_assignment, list_assignments
 from app.services import grading as service
+from app.services.idempotency import IdempotencyMismatch
 from app.services.runner import Overloaded, SimulationFailed
-from app.services.simulations import IdempotencyMismatch
 from app.store import repo
 
 router = APIRouter(prefix="/api/v1", tags=["grading"])

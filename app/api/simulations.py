@@ -13,6 +13,7 @@ from app.api.problems import Problem, validation_problem
 from app.api.responses import problems
 from app.api.schemas import RunPage, SimulationRequest
 from app.services import simulations as service
+from app.services.idempotency import IdempotencyMismatch
 from app.services.runner import Overloaded, SimulationFailed
 
 router = APIRouter(prefix="/api/v1/simulations", tags=["simulations"],
@@ -45,7 +46,7 @@ class SimulationResult(BaseModel):
 
 def translate(exc: Exception) -> Problem | None:
     """Service exceptions → problems (InvalidRequest is handled app-wide)."""
-    if isinstance(exc, service.IdempotencyMismatch):
+    if isinstance(exc, IdempotencyMismatch):
         return Problem(422, str(exc), type_name="idempotency-key-reused")
     if isinstance(exc, Overloaded):
         return Problem(503, str(exc), type_name="overloaded", headers={"Retry-After": "1"})
@@ -71,7 +72,7 @@ async def create_simulation(body: SimulationRequest, ctx: ClientContext,
     except service.RequestTooLarge as exc:
         return validation_problem([{**e, "field": ".".join(map(str, e["loc"]))}
                                    for e in exc.errors])
-    except (service.IdempotencyMismatch, Overloaded, SimulationFailed) as exc:
+    except (IdempotencyMismatch, Overloaded, SimulationFailed) as exc:
         raise translate(exc) from exc  # type: ignore[misc]
     headers = {"Location": f"/api/v1/simulations/{created.run_id}"}
     if created.replayed:

@@ -15,10 +15,11 @@ from starlette.concurrency import run_in_threadpool
 
 from app.core.config import Settings
 from app.grading import Assignment, Submission, grade
+from app.services.idempotency import replay
 from app.services.runner import get_runner
-from app.services.simulations import IdempotencyMismatch, canonical_hash
+from app.services.simulations import canonical_hash
 from app.store import repo
-from app.store.db import release, write_lock
+from app.store.db import write_lock
 from app.store.models import GradeAttempt
 
 ENDPOINT_GRADE = "POST /api/v1/grade"
@@ -36,20 +37,9 @@ def _body(attempt: GradeAttempt) -> dict[str, Any]:
 
 
 def _replay(db: Session, scope: str, key: str, request_hash: str) -> GradeAttempt | None:
-    try:
-        return _find_replay(db, scope, key, request_hash)
-    finally:
-        release(db)
-
-
-def _find_replay(db: Session, scope: str, key: str, request_hash: str) -> GradeAttempt | None:
-    row = repo.find_idempotency_key(db, scope, key)
-    if row is None:
-        return None
-    if row.endpoint != ENDPOINT_GRADE or row.request_hash != request_hash:
-        raise IdempotencyMismatch(
-            "this Idempotency-Key was already used with a different request; use a new key")
-    return repo.get_grade_attempt(db, row.attempt_id) if row.attempt_id is not None else None
+    return replay(db, scope=scope, key=key, endpoint=ENDPOINT_GRADE, request_hash=request_hash,
+                  load=lambda row: (repo.get_grade_attempt(db, row.attempt_id)
+                                    if row.attempt_id is not None else None))
 
 
 def _store(db: Session, *, scope: str, key: str | None, request_hash: str,

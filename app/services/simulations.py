@@ -25,6 +25,7 @@ from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
 from app.core.config import Settings, get_settings
+from app.services.idempotency import replay
 from app.services.runner import CACHE, get_runner, request_key, simulate_cached
 from app.store import repo
 from app.store.base import utcnow
@@ -34,10 +35,6 @@ from app.store.writer import get_writer
 
 ENDPOINT_SIMULATIONS = "POST /api/v1/simulations"
 MAX_PAGE = 100
-
-
-class IdempotencyMismatch(Exception):
-    """The key was already used with a different request (or on another endpoint)."""
 
 
 class RequestTooLarge(Exception):
@@ -166,20 +163,9 @@ def _insert_run(db: Session, *, owner_id: int, course_id: int | None, request: d
 
 
 def _replay(db: Session, owner_id: int, key: str, request_hash: str) -> Run | None:
-    try:
-        return _find_replay(db, owner_id, key, request_hash)
-    finally:
-        release(db)
-
-
-def _find_replay(db: Session, owner_id: int, key: str, request_hash: str) -> Run | None:
-    row = repo.find_idempotency_key(db, f"owner:{owner_id}", key)
-    if row is None:
-        return None
-    if row.endpoint != ENDPOINT_SIMULATIONS or row.request_hash != request_hash:
-        raise IdempotencyMismatch(
-            "this Idempotency-Key was already used with a different request; use a new key")
-    return repo.get_run(db, row.run_id) if row.run_id is not None else None
+    return replay(db, scope=f"owner:{owner_id}", key=key, endpoint=ENDPOINT_SIMULATIONS,
+                  request_hash=request_hash,
+                  load=lambda row: repo.get_run(db, row.run_id) if row.run_id is not None else None)
 
 
 async def create_simulation_result(
