@@ -18,7 +18,6 @@ import argparse
 import asyncio
 import json
 import sqlite3
-import subprocess
 import sys
 import tempfile
 import time
@@ -27,7 +26,6 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-import httpx  # noqa: E402
 
 from tests.support.server import LiveServer  # noqa: E402
 
@@ -42,27 +40,15 @@ class ServeProcess(LiveServer):
         super().__init__(data_dir=data_dir)
         self.workers = workers
 
-    def start(self, timeout_s: float = 60.0) -> ServeProcess:
-        env = self.environment()
-        self.data_dir.mkdir(parents=True, exist_ok=True)
-        self.log_path = self.data_dir / "server.log"
-        self.process = subprocess.Popen(
-            [sys.executable, "-m", "app.cli", "serve", "--host", "127.0.0.1",
-             "--port", str(self.port), "--workers", str(self.workers), "--log-level", "warning"],
-            env=env, stdout=self.log_path.open("ab"), stderr=subprocess.STDOUT)
-        deadline = time.monotonic() + timeout_s
-        while time.monotonic() < deadline:
-            if self.process.poll() is not None:
-                raise RuntimeError(f"server exited early:\n{self.log()}")
-            try:
-                if httpx.get(f"{self.url}/readyz", timeout=1.0).status_code == 200:
-                    time.sleep(1.0 if self.workers > 1 else 0)  # let every worker come up
-                    return self
-            except httpx.HTTPError:
-                pass
-            time.sleep(0.1)
-        self.stop()
-        raise RuntimeError(f"server did not start in {timeout_s} s:\n{self.log()}")
+    ready_path = "/readyz"
+
+    def command(self) -> list[str]:
+        return [sys.executable, "-m", "app.cli", "serve", "--host", "127.0.0.1",
+                "--port", str(self.port), "--workers", str(self.workers), "--log-level", "warning"]
+
+    def settle(self) -> None:
+        if self.workers > 1:
+            time.sleep(1.0)  # /readyz answered by one worker: let the others come up
 
 
 class Connection:
@@ -229,7 +215,7 @@ def main() -> int:
                (label, "POST", "/api/v1/simulations", payload),
                ("  same, all distinct requests", "POST", "/api/v1/simulations", varied)]
     with tempfile.TemporaryDirectory() as tmp:
-        server = ServeProcess(Path(tmp) / "var", args.workers).start()
+        server = ServeProcess(Path(tmp) / "var", args.workers).start(timeout_s=60.0)
         try:
             asyncio.run(load(server.port, "GET", "/healthz", b"", 8, 200))  # warm-up
             asyncio.run(load(server.port, "POST", "/api/v1/simulations", payload, 8, 100))

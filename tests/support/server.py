@@ -62,23 +62,31 @@ class LiveServer:
         self.data_dir.mkdir(parents=True, exist_ok=True)
         self.log_path = self.data_dir / f"server-{self.port}.log"
         log = self.log_path.open("ab")
-        self.process = subprocess.Popen(
-            [sys.executable, "-m", "uvicorn", "--factory", "app.main:create_app",
-             "--host", "127.0.0.1", "--port", str(self.port), "--log-level", "warning"],
-            env=env, stdout=log, stderr=subprocess.STDOUT,
-        )
+        self.process = subprocess.Popen(self.command(), env=env, stdout=log,
+                                        stderr=subprocess.STDOUT)
         deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline:
             if self.process.poll() is not None:
                 raise RuntimeError(f"server exited early:\n{self.log()}")
             try:
-                if httpx.get(f"{self.url}/healthz", timeout=1.0).status_code == 200:
+                if httpx.get(f"{self.url}{self.ready_path}", timeout=1.0).status_code == 200:
+                    self.settle()
                     return self
             except httpx.HTTPError:
                 pass
             time.sleep(0.1)
         self.stop()
         raise RuntimeError(f"server did not become healthy in {timeout_s} s:\n{self.log()}")
+
+    ready_path = "/healthz"
+
+    def command(self) -> list[str]:
+        """The child process; subclasses (the API bench) serve the app another way."""
+        return [sys.executable, "-m", "uvicorn", "--factory", "app.main:create_app",
+                "--host", "127.0.0.1", "--port", str(self.port), "--log-level", "warning"]
+
+    def settle(self) -> None:
+        """Called once the server answers ``ready_path``; nothing more to wait for here."""
 
     def stop(self) -> None:
         if self.process is not None and self.process.poll() is None:
