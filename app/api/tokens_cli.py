@@ -27,14 +27,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from app.core.config import get_settings
     from app.store import repo
-    from app.store.db import migrate, session_scope
+    from app.store.db import configured_session
 
-    settings = get_settings()
-    url = str(settings.database_url)
-    migrate(url)
-    with session_scope(url) as db:
+    with configured_session() as db:
         if args.tokens_command == "create":
             try:
                 token, plaintext = repo.create_api_token(

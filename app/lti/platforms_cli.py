@@ -8,9 +8,8 @@ from __future__ import annotations
 import argparse
 import json
 
-from app.core.config import get_settings
 from app.lti.platforms import PlatformError, add_platform, list_platforms, remove_platform
-from app.store.db import migrate, session_scope
+from app.store.db import configured_session
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -41,10 +40,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    settings = get_settings()
-    url = str(settings.database_url)
-    migrate(url)
-    with session_scope(url) as db:
+    with configured_session() as db:
         if args.action == "add":
             try:
                 info = add_platform(db, issuer=args.issuer, client_id=args.client_id,
