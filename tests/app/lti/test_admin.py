@@ -23,7 +23,14 @@ def eventually(check, timeout_s: float = 10.0):  # type: ignore[no-untyped-def]
     """Platform changes reach the running server within its short cache (2 s)."""
     deadline = time.monotonic() + timeout_s
     while True:
-        value = check()
+        try:
+            value = check()
+        except AssertionError:
+            # the launch flow asserts each step; a step refused because the cache has not
+            # refreshed yet is "not yet", until the deadline
+            if time.monotonic() > deadline:
+                raise
+            value = None
         if value or time.monotonic() > deadline:
             return value
         time.sleep(0.2)
