@@ -10,6 +10,7 @@ take turns, see ``app.store.db.migrate``), so every handler can rely on the tabl
 
 from __future__ import annotations
 
+import gc
 import sys
 
 from fastapi import FastAPI
@@ -39,6 +40,13 @@ ShipLab: the linear sway-yaw manoeuvring model of the paper, as a JSON API.
 # under load. 0.5 ms keeps latency low at a small cost in switching.
 GIL_SWITCH_INTERVAL_S = 0.0005
 
+# A request allocates thousands of short-lived containers (pydantic, SQLAlchemy, Starlette); at
+# the default gen-0 threshold of 700 the collector ran several times per request and its pauses
+# were the long tail of the latency. Refcounting frees almost all of it; the cycle collector only
+# needs to run now and then. Measured with bench/bench_api.py (64 clients, 1 worker): POST p99
+# ~200 ms -> ~130 ms and +15 % requests/s.
+GC_THRESHOLDS = (100_000, 50, 100)
+
 
 def create_app(settings: Settings | None = None) -> FastAPI:
     settings = settings or get_settings()
@@ -63,4 +71,6 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         https_only=https,
     )
     app.add_middleware(BodySizeLimitMiddleware, max_body_bytes=settings.max_body_bytes)
+    gc.set_threshold(*GC_THRESHOLDS)
+    gc.freeze()  # modules, routes, templates: long-lived, never worth scanning again
     return app
