@@ -37,7 +37,8 @@ def tool_values(base_url: str, tool_name: str) -> list[tuple[str, str, str]]:
 
 
 @router.get("/lti/config", include_in_schema=False)
-async def tool_config_page(request: Request, db: DbSession) -> Response:
+def tool_config_page(request: Request, db: DbSession) -> Response:
+    # sync: FastAPI runs it in a worker thread (the platform listing is a query)
     rt = get_runtime(request)
     base_url = rt.base_url(request)
     return render("config.html", title="LTI 1.3 tool configuration",

@@ -13,6 +13,7 @@ from fastapi.responses import RedirectResponse, Response
 from sqlalchemy import select
 
 from app.deps import DbSession
+from app.lti import attempts as attempt_store
 from app.lti import outbox
 from app.lti.deps import InstructorLaunch
 from app.lti.models import LtiAttempt, LtiLink, LtiScoreOutbox
@@ -35,37 +36,42 @@ def _cell(value: Any) -> Any:
 
 
 def _course_data(db: DbSession, session: InstructorLaunch) -> dict[str, Any]:
+    """Everything the dashboard shows, in a fixed handful of queries whatever the course size.
+
+    Sync on purpose: callers run it in a worker thread (on PostgreSQL each query is a network
+    round trip, which must not stall the event loop that serves every other student)."""
     course = repo.get_course(db, session.course_id) if session.course_id else None
-    runs = repo.list_course_runs(db, session.course_id, limit=RUN_LIMIT) if course else []
-    links = list(db.scalars(select(LtiLink).where(LtiLink.course_id == session.course_id)
-                            .order_by(LtiLink.id))) if course else []
-    link_attempts = {link.id: list(db.scalars(select(LtiAttempt).where(
-        LtiAttempt.link_id == link.id).order_by(LtiAttempt.id))) for link in links}
+    if course is None:
+        return {"course": None, "runs": [], "links": [], "owners": {}, "grades": []}
+    runs = repo.list_course_runs(db, course.id, limit=RUN_LIMIT)
+    links = list(db.scalars(select(LtiLink).where(LtiLink.course_id == course.id)
+                            .order_by(LtiLink.id)))
+    link_ids = [link.id for link in links]
+    attempts = list(db.scalars(select(LtiAttempt).where(LtiAttempt.link_id.in_(link_ids))
+                               .order_by(LtiAttempt.id))) if link_ids else []
+    outbox_rows = list(db.scalars(select(LtiScoreOutbox).where(
+        LtiScoreOutbox.link_id.in_(link_ids)).order_by(LtiScoreOutbox.id))) if link_ids else []
     # Owners through the repository (the core tables are not queried from here).
-    owner_ids = {r.owner_id for r in runs} | {
-        a.owner_id for attempts in link_attempts.values() for a in attempts}
-    owners = {i: o for i in sorted(owner_ids) if (o := repo.get_owner(db, i)) is not None}
+    owners = repo.get_owners(db, {r.owner_id for r in runs} | {a.owner_id for a in attempts})
+    latest_outbox = {(r.link_id, r.owner_id): r for r in outbox_rows}  # ordered: last wins
+    by_link_owner: dict[tuple[int, int], list[LtiAttempt]] = {}
+    for a in attempts:
+        by_link_owner.setdefault((a.link_id, a.owner_id), []).append(a)
     grades = []
     for link in links:
-        attempts = link_attempts[link.id]
-        latest_outbox = {r.owner_id: r for r in db.scalars(
-            select(LtiScoreOutbox).where(LtiScoreOutbox.link_id == link.id)
-            .order_by(LtiScoreOutbox.id))}
-        by_owner: dict[int, list[LtiAttempt]] = {}
-        for a in attempts:
-            by_owner.setdefault(a.owner_id, []).append(a)
-        for owner_id, owner_attempts in by_owner.items():
-            scores = [a.score for a in owner_attempts]
-            kept = max(scores) if link.policy == "best" else scores[-1]
+        for (link_id, owner_id), owner_attempts in by_link_owner.items():
+            if link_id != link.id:
+                continue
             grades.append({"link": link, "owner": owners.get(owner_id),
-                           "attempts": len(owner_attempts), "kept": kept,
-                           "outbox": latest_outbox.get(owner_id)})
+                           "attempts": len(owner_attempts),
+                           "kept": attempt_store.policy_score(link, owner_attempts),
+                           "outbox": latest_outbox.get((link.id, owner_id))})
     return {"course": course, "runs": runs, "links": links, "owners": owners, "grades": grades}
 
 
 @router.get("/lti/dashboard", include_in_schema=False)
 async def dashboard(request: Request, db: DbSession, session: InstructorLaunch) -> Response:
-    data = _course_data(db, session)
+    data = await run_in_threadpool(_course_data, db, session)
     members: list[dict[str, Any]] | None = None
     roster_error = None
     nrps_url = next((link.nrps_url for link in data["links"] if link.nrps_url), None)
@@ -82,7 +88,7 @@ async def dashboard(request: Request, db: DbSession, session: InstructorLaunch) 
             nrps_url = None
     if nrps_url:
         rt = get_runtime(request)
-        platform = get_platform(db, session.platform_id)
+        platform = await run_in_threadpool(get_platform, db, session.platform_id)
         try:
             if platform is None:
                 raise RuntimeError("platform no longer registered")
@@ -96,7 +102,8 @@ async def dashboard(request: Request, db: DbSession, session: InstructorLaunch) 
 
 
 @router.get("/lti/dashboard.csv", include_in_schema=False)
-async def dashboard_csv(db: DbSession, session: InstructorLaunch) -> Response:
+def dashboard_csv(db: DbSession, session: InstructorLaunch) -> Response:
+    # sync: FastAPI runs it in a worker thread (queries and CSV building off the event loop)
     data = _course_data(db, session)
     buffer = io.StringIO()
     rows: list[list[Any]] = []
@@ -121,8 +128,9 @@ async def dashboard_csv(db: DbSession, session: InstructorLaunch) -> Response:
 
 
 @router.post("/lti/dashboard/outbox/{row_id}/retry", include_in_schema=False)
-async def retry_score(row_id: int, request: Request, db: DbSession,
-                      session: InstructorLaunch) -> Response:
+def retry_score(row_id: int, request: Request, db: DbSession,
+                session: InstructorLaunch) -> Response:
+    # sync: FastAPI runs it in a worker thread (a write may wait for SQLite's lock)
     row = db.get(LtiScoreOutbox, row_id)
     link = db.get(LtiLink, row.link_id) if row else None
     if row is None or link is None or link.course_id != session.course_id:

@@ -102,15 +102,22 @@ def _page(request: Request, db: DbSession, session: Any, link: LtiLink, assignme
 
 
 @router.get("/lti/assignment", include_in_schema=False)
-async def assignment_page(request: Request, db: DbSession, session: Launch) -> Response:
+def assignment_page(request: Request, db: DbSession, session: Launch) -> Response:
+    # sync: FastAPI runs it in a worker thread, so its queries never stall the event loop
     link, assignment = _link_and_assignment(db, session.link_id)
     return _page(request, db, session, link, assignment)
 
 
 @router.post("/lti/assignment", include_in_schema=False)
 async def submit_attempt(request: Request, db: DbSession, session: Launch) -> Response:
-    link, assignment = _link_and_assignment(db, session.link_id)
     form = {k: v for k, v in (await request.form()).items() if isinstance(v, str)}
+    # Everything after reading the form (queries, grading, the attempt's commit, which may wait
+    # for SQLite's write lock) runs in one worker-thread hop, off the event loop.
+    return await run_in_threadpool(_submit, request, db, session, form)
+
+
+def _submit(request: Request, db: DbSession, session: Any, form: dict[str, str]) -> Response:
+    link, assignment = _link_and_assignment(db, session.link_id)
     submission, errors = _parse(form, assignment)
     if submission is None:
         return _page(request, db, session, link, assignment, errors=errors, values=form,
@@ -122,7 +129,7 @@ async def submit_attempt(request: Request, db: DbSession, session: Launch) -> Re
     import simcore
 
     try:
-        result = await run_in_threadpool(grade, assignment, submission)
+        result = grade(assignment, submission)
     except simcore.InvalidRequest as exc:
         # The assignment itself cannot be simulated (e.g. a manoeuvre the core lacks): say so,
         # record nothing, post nothing.

@@ -10,11 +10,13 @@ dev accepts any http(s) URL.
 
 from __future__ import annotations
 
+import functools
 from typing import Any
 from urllib.parse import urlparse
 
 import httpx
 from fastapi import APIRouter, Request
+from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import Response
 
 from app.deps import DbSession
@@ -140,12 +142,13 @@ async def dynamic_registration(request: Request, db: DbSession,
         tool_conf = result.get(TOOL_CONF) or {}
         deployment = tool_conf.get("deployment_id")
         product = (conf.get(PLATFORM_CONF) or {}).get("product_family_code")
-        info = add_platform(db, issuer=conf["issuer"], client_id=str(result["client_id"]),
-                            deployment_ids=[str(deployment)] if deployment else [],
-                            auth_login_url=conf["authorization_endpoint"],
-                            auth_token_url=conf["token_endpoint"],
-                            key_set_url=conf["jwks_uri"], name=product,
-                            auth_audience=conf.get("authorization_server"))
+        info = await run_in_threadpool(functools.partial(
+            add_platform, db, issuer=conf["issuer"], client_id=str(result["client_id"]),
+            deployment_ids=[str(deployment)] if deployment else [],
+            auth_login_url=conf["authorization_endpoint"],
+            auth_token_url=conf["token_endpoint"],
+            key_set_url=conf["jwks_uri"], name=product,
+            auth_audience=conf.get("authorization_server")))
     except (RegistrationFailed, PlatformError) as exc:
         return render("registered.html", 400, title="Dynamic Registration", ok=False,
                       message=str(exc))

@@ -59,6 +59,13 @@ def get_owner(db: Session, owner_id: int) -> Owner | None:
     return db.get(Owner, owner_id)
 
 
+def get_owners(db: Session, owner_ids: set[int]) -> dict[int, Owner]:
+    """Owners by id in one query (a course page lists hundreds of them)."""
+    if not owner_ids:
+        return {}
+    return {o.id: o for o in db.scalars(select(Owner).where(Owner.id.in_(sorted(owner_ids))))}
+
+
 class _OwnerCache:
     """Recently seen owners by id (detached, read-only snapshots), kept ``TTL_S`` seconds.
 
