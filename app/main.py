@@ -19,6 +19,7 @@ from starlette.middleware.sessions import SessionMiddleware
 from app import api, lti, web
 from app.api.limits import BodySizeLimitMiddleware
 from app.api.problems import install_problem_handlers
+from app.core import log_redaction
 from app.core.config import Settings, get_settings
 from app.store.db import migrate
 
@@ -51,6 +52,7 @@ GC_THRESHOLDS = (100_000, 50, 100)
 def create_app(settings: Settings | None = None) -> FastAPI:
     settings = settings or get_settings()
     sys.setswitchinterval(GIL_SWITCH_INTERVAL_S)
+    log_redaction.install()
     migrate(str(settings.database_url))
     app = FastAPI(title="ShipLab", version="1", description=DESCRIPTION,
                   openapi_url="/openapi.json", docs_url="/docs", redoc_url="/redoc")
