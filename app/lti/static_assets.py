@@ -34,17 +34,38 @@ PLATFORM_STORAGE_JS = r"""
     document.getElementById("lti-status").hidden = true;
     document.getElementById("lti-fallback").hidden = false;
   }
+  // lti.capabilities first: the platform says which messages it answers and in which frame
+  // (e.g. a "post_message_forwarding" frame); that frame wins over lti_storage_target. A
+  // platform that does not answer (older platform-storage implementations) is used through
+  // lti_storage_target as before; one that answers without the message gets the fallback at
+  // once instead of after a timeout.
+  function capabilities(origin) {
+    return send("_parent", origin, "lti.capabilities", {}, 1000).then(function (data) {
+      var found = {};
+      (data.supported_messages || []).forEach(function (m) {
+        if (m && m.subject) { found[m.subject] = m; }
+      });
+      return found;
+    }, function () { return null; });
+  }
+  function via(subject, declaredTarget, origin, payload) {
+    return capabilities(origin).then(function (caps) {
+      if (caps && !caps[subject]) { throw new Error(subject + " not supported"); }
+      var target = (caps && caps[subject].frame) || declaredTarget;
+      return send(target, origin, subject, payload, 3000);
+    });
+  }
   var login = document.getElementById("lti-storage-login");
   if (login) {
     var d = login.dataset;
-    send(d.target, d.platformOrigin, "lti.put_data",
-         {key: "shiplab_state_" + d.state, value: d.binding}, 3000)
+    via("lti.put_data", d.target, d.platformOrigin,
+        {key: "shiplab_state_" + d.state, value: d.binding})
       .then(function () { window.location.href = d.authUrl; }, fallback);
   }
   var confirm = document.getElementById("lti-confirm");
   if (confirm) {
     var c = confirm.dataset;
-    send(c.target, c.platformOrigin, "lti.get_data", {key: "shiplab_state_" + c.state}, 3000)
+    via("lti.get_data", c.target, c.platformOrigin, {key: "shiplab_state_" + c.state})
       .then(function (data) {
         confirm.elements.binding.value = data.value || "";
         confirm.submit();

@@ -607,8 +607,14 @@ class TestPlatform:
             })
 
         @app.get("/course")
-        async def course_page(hint: str, storage: int = 1) -> HTMLResponse:
-            return HTMLResponse(course_page_html(platform, hint, bool(storage)))
+        async def course_page(hint: str, storage: str = "parent") -> HTMLResponse:
+            if storage not in STORAGE_MODES:
+                return HTMLResponse(f"storage must be one of {STORAGE_MODES}", 400)
+            return HTMLResponse(course_page_html(platform, hint, storage))
+
+        @app.get(f"/{FORWARDING_FRAME}")
+        async def forwarding_frame() -> HTMLResponse:
+            return HTMLResponse(forwarding_frame_html(platform))
 
         return app
 
@@ -648,33 +654,71 @@ def validate_client_registration(body: dict[str, Any]) -> list[str]:
     return problems
 
 
-def course_page_html(platform: TestPlatform, hint: str, storage: bool) -> str:
-    """An LMS course page embedding the tool in an iframe; it answers the LTI platform-storage
-    postMessages for the tool's origin only (lti_storage_target = _parent)."""
-    spec = platform.launches[hint]
-    spec.storage_target = "_parent" if storage else None
-    assert platform.tool is not None
-    tool_origin = platform.tool.base_url
-    return f"""<!doctype html><html><head><title>Course</title></head><body>
-<h1>Ship Manoeuvring 101</h1>
-<iframe id="tool" name="tool" src="/launch?hint={html.escape(hint)}" width="1000" height="700"
- allow="clipboard-write"></iframe>
-<script>
+STORAGE_MODES = ("parent", "forwarding", "none")
+FORWARDING_FRAME = "post_message_forwarding"
+
+
+def storage_handler_js(tool_origin: str, *, answers: tuple[str, ...],
+                       capabilities: list[dict[str, str]] | None) -> str:
+    """A message listener answering the tool's platform-storage postMessages (tool origin
+    only): ``capabilities`` (None: lti.capabilities is not answered here) and the subjects in
+    ``answers``; any other subject is ignored, as a page without a handler would."""
+    return f"""
 var toolOrigin = {json.dumps(tool_origin)};
 var store = {{}};
+var answers = {json.dumps(list(answers))};
+var capabilities = {json.dumps(capabilities)};
 window.addEventListener("message", function (event) {{
   if (event.origin !== toolOrigin) {{ return; }}
   var m = event.data || {{}};
   var reply = {{subject: m.subject + ".response", message_id: m.message_id}};
-  if (m.subject === "lti.capabilities") {{
-    reply.supported_messages = [{{subject: "lti.put_data"}}, {{subject: "lti.get_data"}}];
+  if (m.subject === "lti.capabilities" && capabilities !== null) {{
+    reply.supported_messages = capabilities;
+  }} else if (answers.indexOf(m.subject) < 0) {{
+    return;
   }} else if (m.subject === "lti.put_data") {{
     store[m.key] = m.value; reply.key = m.key; reply.value = m.value;
   }} else if (m.subject === "lti.get_data") {{
     reply.key = m.key; reply.value = store[m.key];
-  }} else {{
-    reply.error = {{code: "unsupported_subject", message: "unsupported"}};
   }}
   event.source.postMessage(reply, event.origin);
 }});
-</script></body></html>"""
+"""
+
+
+def course_page_html(platform: TestPlatform, hint: str, storage: str) -> str:
+    """An LMS course page embedding the tool in an iframe, offering platform storage by mode:
+
+    - ``parent``: the page itself answers lti.capabilities, lti.put_data and lti.get_data
+      (lti_storage_target = _parent, as Sakai does);
+    - ``forwarding``: the page answers only lti.capabilities, which names a hidden
+      ``post_message_forwarding`` frame for the storage messages (the login still says
+      ``_parent``: only a tool that follows the capabilities answer finds the storage);
+    - ``none``: no platform storage at all (no lti_storage_target)."""
+    spec = platform.launches[hint]
+    spec.storage_target = None if storage == "none" else "_parent"
+    assert platform.tool is not None
+    tool_origin = platform.tool.base_url
+    storage_subjects = ("lti.put_data", "lti.get_data")
+    if storage == "forwarding":
+        handler = storage_handler_js(tool_origin, answers=(), capabilities=[
+            {"subject": s, "frame": FORWARDING_FRAME} for s in storage_subjects])
+        extra = (f'<iframe name="{FORWARDING_FRAME}" src="/{FORWARDING_FRAME}" hidden '
+                 'title="storage"></iframe>')
+    else:
+        handler = storage_handler_js(tool_origin, answers=storage_subjects, capabilities=[
+            {"subject": s} for s in storage_subjects]) if storage == "parent" else ""
+        extra = ""
+    return f"""<!doctype html><html><head><title>Course</title></head><body>
+<h1>Ship Manoeuvring 101</h1>
+<iframe id="tool" name="tool" src="/launch?hint={html.escape(hint)}" width="1000" height="700"
+ allow="clipboard-write"></iframe>
+{extra}
+<script>{handler}</script></body></html>"""
+
+
+def forwarding_frame_html(platform: TestPlatform) -> str:
+    assert platform.tool is not None
+    script = storage_handler_js(platform.tool.base_url,
+                                answers=("lti.put_data", "lti.get_data"), capabilities=None)
+    return f"<!doctype html><html><body><script>{script}</script></body></html>"

@@ -62,20 +62,27 @@ def assignment_spec(user: str) -> LaunchSpec:
                       name=f"Browser {user}", custom={"shiplab_assignment": "paper-turning-circle"})
 
 
-def test_iframe_launch_uses_platform_storage_without_cookies(cross_site: Pair, browser) -> None:  # type: ignore[no-untyped-def]
-    tool, platform = cross_site.tool, cross_site.platform
+def launch_in_frame(pair: Pair, browser, user: str, storage: str):  # type: ignore[no-untyped-def]
+    """The LMS course page with the tool's iframe, cookies stripped; waits for the assignment."""
+    tool, platform = pair.tool, pair.platform
     context = browser.new_context()
     dropped = strip_frame_cookies(context, tool.url)
     page = context.new_page()
-    hint = platform.launch_url(assignment_spec("ps")).split("hint=")[1]
-    page.goto(f"{platform.url}/course?hint={hint}&storage=1")
+    hint = platform.launch_url(assignment_spec(user)).split("hint=")[1]
+    page.goto(f"{platform.url}/course?hint={hint}&storage={storage}")
     frame = page.frame_locator("#tool")
     frame.locator("h1").filter(has_text="Turning circle").wait_for(timeout=20000)
     inner = page.frame("tool")
     assert inner is not None and "/lti/assignment" in inner.url
     content = inner.content()
-    assert "State not found" not in content and "Browser ps" in content
+    assert "State not found" not in content and f"Browser {user}" in content
     assert dropped, "the tool tried to set cookies in the frame and they were dropped"
+    return context, page, frame, inner
+
+
+def test_iframe_launch_uses_platform_storage_without_cookies(cross_site: Pair, browser) -> None:  # type: ignore[no-untyped-def]
+    tool = cross_site.tool
+    context, page, frame, inner = launch_in_frame(cross_site, browser, "ps", "parent")
     # third-party cookies really are unavailable in this frame
     assert inner.evaluate("() => { document.cookie = 'probe=1; SameSite=None; Secure';"
                           " return document.cookie.includes('probe'); }") is False
@@ -104,6 +111,13 @@ def test_iframe_launch_uses_platform_storage_without_cookies(cross_site: Pair, b
     context.close()
 
 
+def test_storage_frame_named_by_lti_capabilities_is_used(cross_site: Pair, browser) -> None:  # type: ignore[no-untyped-def]
+    """The platform answers lti.capabilities with a post_message_forwarding frame and answers
+    no storage message itself: the launch works only by following the capabilities answer."""
+    context, _, _, _ = launch_in_frame(cross_site, browser, "fw", "forwarding")
+    context.close()
+
+
 def test_without_platform_storage_the_new_window_fallback_works(cross_site: Pair,  # type: ignore[no-untyped-def]
                                                                browser) -> None:
     tool, platform = cross_site.tool, cross_site.platform
@@ -111,7 +125,7 @@ def test_without_platform_storage_the_new_window_fallback_works(cross_site: Pair
     strip_frame_cookies(context, tool.url)
     page = context.new_page()
     hint = platform.launch_url(assignment_spec("nw")).split("hint=")[1]
-    page.goto(f"{platform.url}/course?hint={hint}&storage=0")
+    page.goto(f"{platform.url}/course?hint={hint}&storage=none")
     frame = page.frame_locator("#tool")
     link = frame.locator("#lti1p3-new-tab-link")
     link.wait_for(timeout=20000)
