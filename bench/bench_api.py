@@ -9,13 +9,17 @@ the server on a small machine). It prints requests/s, p50/p99 latency and the ra
 POST/healthz, then the stored bytes per run measured on the SQLite file.
 
     .venv/bin/python bench/bench_api.py [--clients 64] [--requests 3000] [--workers 1]
-                                        [--no-series]
+                                        [--no-series] [--postgres]
+
+``--postgres`` serves from a throw-away database on the machine's PostgreSQL (127.0.0.1:5432)
+instead of the SQLite file, and measures bytes per run there (table, TOAST and indexes).
 """
 
 from __future__ import annotations
 
 import argparse
 import asyncio
+import contextlib
 import json
 import sqlite3
 import sys
@@ -36,8 +40,8 @@ SIM_BODY = {"ship": {"preset": "paper-table1"},
 class ServeProcess(LiveServer):
     """``shiplab serve`` (optionally with several workers) as the server under test."""
 
-    def __init__(self, data_dir: Path, workers: int) -> None:
-        super().__init__(data_dir=data_dir)
+    def __init__(self, data_dir: Path, workers: int, env: dict[str, str] | None = None) -> None:
+        super().__init__(data_dir=data_dir, env=dict(env or {}))
         self.workers = workers
 
     ready_path = "/readyz"
@@ -166,6 +170,20 @@ def stored_bytes_per_run(db_path: Path) -> tuple[float, float, int]:
         connection.close()
 
 
+def pg_bytes_per_run(url: str) -> tuple[float, float, int]:
+    """(column bytes per run, table+TOAST+index bytes per run, rows) on PostgreSQL."""
+    import psycopg
+
+    with psycopg.connect(url, autocommit=True) as connection:
+        connection.execute("VACUUM ANALYZE runs")
+        rows, payload = connection.execute(
+            "SELECT COUNT(*), AVG(pg_column_size(request) + pg_column_size(metrics)"
+            " + pg_column_size(criteria) + pg_column_size(warnings)"
+            " + pg_column_size(simcore_version) + 40) FROM runs").fetchone()
+        total = connection.execute("SELECT pg_total_relation_size('runs')").fetchone()[0]
+    return float(payload), total / max(rows, 1), rows
+
+
 def _has_dbstat(connection: sqlite3.Connection) -> bool:
     try:
         connection.execute("SELECT 1 FROM dbstat LIMIT 1")
@@ -198,6 +216,8 @@ def main() -> int:
                         help="interleaved slices per endpoint (evens out load changes)")
     parser.add_argument("--workers", type=int, default=1,
                         help="uvicorn worker processes of the server (shiplab serve --workers)")
+    parser.add_argument("--postgres", action="store_true",
+                        help="serve from a throw-away PostgreSQL database (127.0.0.1:5432)")
     parser.add_argument("--no-series", action="store_true",
                         help="POST with output.include_series=false (what autograders need)")
     args = parser.parse_args()
@@ -214,27 +234,38 @@ def main() -> int:
     targets = [("GET /healthz (baseline)", "GET", "/healthz", b""),
                (label, "POST", "/api/v1/simulations", payload),
                ("  same, all distinct requests", "POST", "/api/v1/simulations", varied)]
-    with tempfile.TemporaryDirectory() as tmp:
-        server = ServeProcess(Path(tmp) / "var", args.workers).start(timeout_s=60.0)
+    with contextlib.ExitStack() as stack:
+        tmp = stack.enter_context(tempfile.TemporaryDirectory())
+        env = {}
+        if args.postgres:
+            from tests.support.postgres import temporary_database
+
+            pg_url = stack.enter_context(temporary_database("shiplab_bench"))
+            env["SHIPLAB_DATABASE_URL"] = "postgresql+psycopg://" + pg_url.split("://", 1)[1]
+        server = ServeProcess(Path(tmp) / "var", args.workers, env).start(timeout_s=60.0)
         try:
             asyncio.run(load(server.port, "GET", "/healthz", b"", 8, 200))  # warm-up
             asyncio.run(load(server.port, "POST", "/api/v1/simulations", payload, 8, 100))
             print(f"{args.clients} clients, {args.requests} requests per endpoint in "
                   f"{args.rounds} interleaved rounds, server: shiplab serve --workers "
-                  f"{args.workers} on {server.url}")
+                  f"{args.workers} on {server.url}, "
+                  f"{'PostgreSQL' if args.postgres else 'SQLite'}")
             results = interleaved(server.port, targets, args.clients, args.requests, args.rounds)
             rates = {name: report(name, *result) for name, result in results.items()}
             h, p = rates[targets[0][0]], rates[label]
             post_latencies = results[label][1]
             print(f"ratio POST/healthz: {p / h:.2f} (aim >= 0.50); "
                   f"POST p99 {percentile(post_latencies, 0.99) * 1e3:.1f} ms (aim <= 100 ms)")
-            json_bytes, disk_bytes, rows = stored_bytes_per_run(Path(tmp) / "var" / "shiplab.db")
-            projected_gb = disk_bytes * 100_000 * 50 / 1e9
-            print(f"storage: {rows} runs, {json_bytes:.0f} B of column data per run, "
-                  f"{disk_bytes:.0f} B per run on disk (table + indexes); "
-                  f"100,000 learners x 50 runs = 5,000,000 runs ~ {projected_gb:.1f} GB")
         finally:
             server.stop()
+        if args.postgres:
+            json_bytes, disk_bytes, rows = pg_bytes_per_run(pg_url)
+        else:
+            json_bytes, disk_bytes, rows = stored_bytes_per_run(Path(tmp) / "var" / "shiplab.db")
+        projected_gb = disk_bytes * 100_000 * 50 / 1e9
+        print(f"storage: {rows} runs, {json_bytes:.0f} B of column data per run, "
+              f"{disk_bytes:.0f} B per run on disk (table + indexes); "
+              f"100,000 learners x 50 runs = 5,000,000 runs ~ {projected_gb:.1f} GB")
     return 0
 
 

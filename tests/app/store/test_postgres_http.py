@@ -7,7 +7,6 @@ the reason, only when no PostgreSQL server answers.
 from __future__ import annotations
 
 import asyncio
-import os
 import secrets
 from collections.abc import Iterator
 from pathlib import Path
@@ -16,17 +15,11 @@ import httpx
 import pytest
 
 from tests.support.api import bearer, count_rows, make_token
+from tests.support.postgres import PG_ADMIN, admin_connection, temporary_database
 from tests.support.server import LiveServer
 
-PG_ADMIN = os.environ.get("SHIPLAB_TEST_PG_ADMIN", "postgresql://postgres@127.0.0.1:5432/postgres")
 TURN = {"ship": {"preset": "paper-table1"},
         "manoeuvre": {"kind": "turning_circle", "speed_kn": 25, "rudder_deg": -35}}
-
-
-def _admin():  # type: ignore[no-untyped-def]
-    import psycopg
-
-    return psycopg.connect(PG_ADMIN, autocommit=True, connect_timeout=3)
 
 
 @pytest.fixture(scope="module")
@@ -34,20 +27,11 @@ def pg_url() -> Iterator[str]:
     import psycopg
 
     try:
-        admin = _admin()
+        admin_connection().close()
     except psycopg.OperationalError as exc:
         pytest.skip(f"PostgreSQL at {PG_ADMIN} is unreachable: {exc}")
-    name = f"shiplab_test_{os.getpid()}_{secrets.token_hex(4)}"
-    with admin:
-        admin.execute(f'CREATE DATABASE "{name}"')
-    base = PG_ADMIN.rsplit("/", 1)[0]
-    try:
-        yield f"{base}/{name}"
-    finally:
-        with _admin() as admin:
-            admin.execute("SELECT pg_terminate_backend(pid) FROM pg_stat_activity "
-                          "WHERE datname = %s AND pid <> pg_backend_pid()", (name,))
-            admin.execute(f'DROP DATABASE IF EXISTS "{name}"')
+    with temporary_database() as url:
+        yield url
 
 
 @pytest.fixture(scope="module")
