@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
+from typing import Any
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -16,15 +18,24 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     import uvicorn
+    from pydantic import ValidationError
 
-    from app.core.config import get_settings
+    from app.core.config import InsecureSettings, get_settings
+    from app.lti.keys import KeyConfigError
     from app.store.db import dispose_all, migrate
 
     if not os.environ.get("SHIPLAB_BASE_URL"):
         # Dev default: the address served (0.0.0.0 is not an address a browser can use).
         host = "127.0.0.1" if args.host in ("0.0.0.0", "::") else args.host
         os.environ["SHIPLAB_BASE_URL"] = f"http://{host}:{args.port}"
-    settings = get_settings()
+    try:
+        settings = get_settings()
+        check_lti_keys(settings)
+    except (InsecureSettings, KeyConfigError, ValidationError) as exc:
+        # Fail here, once, with the reason: with several workers uvicorn would otherwise keep
+        # respawning workers that die at start, and the process would never exit.
+        print(f"shiplab serve: configuration error: {exc}", file=sys.stderr, flush=True)
+        return 2
     migrate(str(settings.database_url))
     dispose_all()  # do not hand open connections to forked workers
     print(f"ShipLab on http://{args.host}:{args.port} (env={settings.env}, "
@@ -32,6 +43,14 @@ def run(args: argparse.Namespace) -> int:
     uvicorn.run("app.main:create_app", factory=True, host=args.host, port=args.port,
                 workers=args.workers, log_level=args.log_level, proxy_headers=True)
     return 0
+
+
+def check_lti_keys(settings: Any) -> None:
+    """Loads the LTI key ring the settings describe (raises KeyConfigError if it cannot)."""
+    from app.lti.config import get_lti_settings
+    from app.lti.keys import KeyStore
+
+    KeyStore.from_settings(settings, get_lti_settings()).ring()
 
 
 def _redact(url: str) -> str:

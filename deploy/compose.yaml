@@ -1,10 +1,13 @@
 # ShipLab on PostgreSQL + Redis with Docker Compose.
 #   export SHIPLAB_SECRET_KEY=$(python3 -c 'import secrets; print(secrets.token_urlsafe(48))')
 #   export POSTGRES_PASSWORD=$(python3 -c 'import secrets; print(secrets.token_urlsafe(24))')
+#   export SHIPLAB_LTI_PRIVATE_KEY="$(shiplab keys generate)"   # the LTI signing key (PEM); keep it
 #   export SHIPLAB_BASE_URL=https://lab.example.org   # the public URL (TLS terminated in front)
 #   docker compose -f deploy/compose.yaml up -d
 #   docker compose -f deploy/compose.yaml exec shiplab shiplab tokens create --course C --name N
-# SHIPLAB_ENV=prod refuses to start with a missing or placeholder secret.
+# SHIPLAB_ENV=prod refuses to start with a missing or placeholder secret or without the LTI key.
+# Rotation: set SHIPLAB_LTI_NEXT_PRIVATE_KEY (published in the JWKS before it signs), later move it
+# to SHIPLAB_LTI_PRIVATE_KEY and the old public key to SHIPLAB_LTI_PREVIOUS_PUBLIC_KEY.
 name: shiplab
 
 services:
@@ -38,6 +41,7 @@ services:
     environment:
       SHIPLAB_ENV: prod
       SHIPLAB_SECRET_KEY: ${SHIPLAB_SECRET_KEY:?set SHIPLAB_SECRET_KEY}
+      SHIPLAB_LTI_PRIVATE_KEY: ${SHIPLAB_LTI_PRIVATE_KEY:?set SHIPLAB_LTI_PRIVATE_KEY}
       SHIPLAB_BASE_URL: ${SHIPLAB_BASE_URL:?set SHIPLAB_BASE_URL}
       SHIPLAB_DATABASE_URL: postgresql://shiplab:${POSTGRES_PASSWORD}@postgres:5432/shiplab
       SHIPLAB_REDIS_URL: redis://redis:6379/0

@@ -184,6 +184,13 @@ class KeyStore:
             if not self._path.exists():
                 _create_key_file_once(self._path)
 
+    @classmethod
+    def from_settings(cls, settings: Any, lti: Any) -> KeyStore:
+        """The store the app's settings (``Settings``, ``LtiSettings``) describe."""
+        return cls(env=settings.env, data_dir=Path(settings.data_dir),
+                   private_key=lti.private_key, next_private_key=lti.next_private_key,
+                   previous_public_key=lti.previous_public_key)
+
     @property
     def path(self) -> Path:
         return self._path

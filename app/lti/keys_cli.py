@@ -30,10 +30,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _store() -> KeyStore:
-    settings, lti = get_settings(), get_lti_settings()
-    return KeyStore(env=settings.env, data_dir=settings.data_dir, private_key=lti.private_key,
-                    next_private_key=lti.next_private_key,
-                    previous_public_key=lti.previous_public_key)
+    return KeyStore.from_settings(get_settings(), get_lti_settings())
 
 
 def run(args: argparse.Namespace) -> int:

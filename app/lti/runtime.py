@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
-from pathlib import Path
 
 from fastapi import FastAPI, Request
 from sqlalchemy.orm import Session, sessionmaker
@@ -23,10 +22,7 @@ class LtiRuntime:
 
     @cached_property
     def keys(self) -> KeyStore:
-        return KeyStore(env=self.settings.env, data_dir=Path(self.settings.data_dir),
-                        private_key=self.lti.private_key,
-                        next_private_key=self.lti.next_private_key,
-                        previous_public_key=self.lti.previous_public_key)
+        return KeyStore.from_settings(self.settings, self.lti)
 
     @cached_property
     def factory(self) -> sessionmaker[Session]:

@@ -3,7 +3,8 @@
 #   kubectl create secret generic shiplab \
 #     --from-literal=secret-key="$(python3 -c 'import secrets; print(secrets.token_urlsafe(48))')" \
 #     --from-literal=database-url='postgresql://shiplab:PASSWORD@postgres:5432/shiplab' \
-#     --from-literal=redis-url='redis://redis:6379/0'
+#     --from-literal=redis-url='redis://redis:6379/0' \
+#     --from-literal=lti-private-key="$(shiplab keys generate)"
 #   kubectl apply -f deploy/k8s/shiplab.yaml
 # Replicas share nothing but the database and Redis; migrations take a PostgreSQL advisory lock, so
 # several pods may start at once. Tokens: kubectl exec deploy/shiplab -- shiplab tokens create ...
@@ -37,6 +38,9 @@ spec:
               valueFrom: {secretKeyRef: {name: shiplab, key: database-url}}
             - name: SHIPLAB_REDIS_URL
               valueFrom: {secretKeyRef: {name: shiplab, key: redis-url}}
+            # every replica signs with the same LTI key (a per-pod key would break launches)
+            - name: SHIPLAB_LTI_PRIVATE_KEY
+              valueFrom: {secretKeyRef: {name: shiplab, key: lti-private-key}}
           readinessProbe:
             httpGet: {path: /readyz, port: 8000}
             periodSeconds: 5

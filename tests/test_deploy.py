@@ -1,0 +1,182 @@
+"""The deployment files boot a working prod server (no Docker engine here, so what the image
+would run is run directly).
+
+For the Compose file and the Kubernetes manifest: every ``SHIPLAB_*`` variable they set is a real
+setting (a typo would be silently ignored), and the Dockerfile's ``CMD`` started with exactly that
+environment (``SHIPLAB_ENV=prod``; secrets from ``shiplab keys generate`` and fresh random values;
+the database and Redis replaced by the machine's PostgreSQL and Redis) answers ``/readyz`` and
+publishes the configured LTI key in its JWKS. Without the LTI key a prod server must refuse to
+start, saying which variable is missing.
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import re
+import secrets
+import subprocess
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import httpx
+import pytest
+import yaml
+from cryptography.hazmat.primitives.serialization import load_pem_private_key
+
+from app.core.config import Settings
+from app.lti.config import LtiSettings
+from app.web.config import WebSettings
+from tests.support.postgres import PG_ADMIN, admin_connection, temporary_database
+from tests.support.server import LiveServer
+
+ROOT = Path(__file__).resolve().parents[1]
+REDIS_URL = "redis://127.0.0.1:6379/14"
+
+
+def known_settings() -> set[str]:
+    names = set()
+    for model in (Settings, LtiSettings, WebSettings):
+        prefix = model.model_config.get("env_prefix", "")
+        names |= {f"{prefix}{field}".upper() for field in model.model_fields}
+    return names
+
+
+def dockerfile_cmd() -> list[str]:
+    match = re.search(r"^CMD\s+(\[.*\])\s*$", (ROOT / "Dockerfile").read_text(), re.MULTILINE)
+    assert match, "the Dockerfile has no exec-form CMD"
+    return list(json.loads(match.group(1)))
+
+
+def compose_env(values: dict[str, str]) -> dict[str, str]:
+    compose = yaml.safe_load((ROOT / "deploy" / "compose.yaml").read_text())
+    raw = compose["services"]["shiplab"]["environment"]
+
+    def substitute(text: str) -> str:
+        def one(m: re.Match[str]) -> str:
+            name = m.group(1)
+            assert name in values, f"compose needs ${name}: give it a value in this test"
+            return values[name]
+        return re.sub(r"\$\{(\w+)(?::?[?-][^}]*)?\}", one, str(text))
+
+    return {name: substitute(value) for name, value in raw.items()}
+
+
+def k8s_env(secrets_by_key: dict[str, str]) -> dict[str, str]:
+    docs = [d for d in yaml.safe_load_all((ROOT / "deploy" / "k8s" / "shiplab.yaml").read_text())
+            if d and d.get("kind") == "Deployment"]
+    (container,) = docs[0]["spec"]["template"]["spec"]["containers"]
+    env = {}
+    for item in container["env"]:
+        if "value" in item:
+            env[item["name"]] = str(item["value"])
+        else:
+            key = item["valueFrom"]["secretKeyRef"]["key"]
+            assert key in secrets_by_key, f"the k8s secret needs {key!r}: give it a value here"
+            env[item["name"]] = secrets_by_key[key]
+    return env
+
+
+@pytest.fixture(scope="module")
+def pg_url() -> Iterator[str]:
+    import psycopg
+
+    try:
+        admin_connection().close()
+    except psycopg.OperationalError as exc:
+        pytest.skip(f"PostgreSQL at {PG_ADMIN} is unreachable: {exc}")
+    with temporary_database("shiplab_deploy") as url:
+        yield url
+
+
+@pytest.fixture(scope="module")
+def lti_key() -> str:
+    made = subprocess.run([sys.executable, "-m", "app.cli", "keys", "generate"],
+                          capture_output=True, text=True, check=True, timeout=60)
+    assert made.stdout.startswith("-----BEGIN")
+    return made.stdout
+
+
+class ImageCommand(LiveServer):
+    """The Dockerfile's CMD (``shiplab serve …``) on a loopback port instead of 0.0.0.0:8000."""
+
+    def command(self) -> list[str]:
+        cmd = dockerfile_cmd()
+        assert cmd[:2] == ["shiplab", "serve"], cmd
+        args = cmd[2:]
+        for flag, value in (("--host", "127.0.0.1"), ("--port", str(self.port))):
+            args[args.index(flag) + 1] = value
+        return [sys.executable, "-m", "app.cli", "serve", *args]
+
+    ready_path = "/readyz"
+
+
+def _boot(tmp_path: Path, env: dict[str, str], pg_url: str) -> ImageCommand:
+    env = {**env, "SHIPLAB_DATABASE_URL": pg_url, "SHIPLAB_REDIS_URL": REDIS_URL}
+    return ImageCommand(data_dir=tmp_path / "var", env=env)
+
+
+def _modulus(pem: str) -> str:
+    numbers = load_pem_private_key(pem.encode(), password=None).public_key().public_numbers()  # type: ignore[union-attr]
+    raw = numbers.n.to_bytes((numbers.n.bit_length() + 7) // 8, "big")
+    return base64.urlsafe_b64encode(raw).rstrip(b"=").decode()
+
+
+def _check_prod_server(server: ImageCommand, lti_key: str) -> None:
+    server.start(timeout_s=60.0)
+    try:
+        ready = httpx.get(f"{server.url}/readyz", timeout=10)
+        assert ready.status_code == 200, ready.text
+        keys = httpx.get(f"{server.url}/.well-known/jwks.json", timeout=10).json()["keys"]
+        assert _modulus(lti_key) in [k["n"] for k in keys] and all(k.get("kid") for k in keys)
+        run = httpx.post(f"{server.url}/api/v1/simulations", timeout=30, json={
+            "ship": {"preset": "paper-table1"},
+            "manoeuvre": {"kind": "turning_circle", "speed_kn": 25, "rudder_deg": -35}})
+        assert run.status_code == 201, run.text
+    finally:
+        server.stop()
+
+
+def _values(lti_key: str) -> dict[str, Any]:
+    return {"SHIPLAB_SECRET_KEY": secrets.token_urlsafe(48), "POSTGRES_PASSWORD": "unused",
+            "SHIPLAB_BASE_URL": "https://lab.example.org", "SHIPLAB_LTI_PRIVATE_KEY": lti_key}
+
+
+def test_manifests_set_only_real_settings(lti_key: str) -> None:
+    values = _values(lti_key)
+    secrets_by_key = {"secret-key": values["SHIPLAB_SECRET_KEY"], "database-url": "x",
+                      "redis-url": "x", "lti-private-key": lti_key}
+    known = known_settings()
+    for env in (compose_env(values), k8s_env(secrets_by_key)):
+        assert env["SHIPLAB_ENV"] == "prod"
+        unknown = {n for n in env if n.startswith("SHIPLAB_")} - known
+        assert not unknown, f"not settings of the app (typos?): {sorted(unknown)}"
+
+
+def test_compose_environment_boots_a_prod_server(tmp_path: Path, pg_url: str,
+                                                 lti_key: str) -> None:
+    _check_prod_server(_boot(tmp_path, compose_env(_values(lti_key)), pg_url), lti_key)
+
+
+def test_kubernetes_environment_boots_a_prod_server(tmp_path: Path, pg_url: str,
+                                                    lti_key: str) -> None:
+    values = _values(lti_key)
+    env = k8s_env({"secret-key": values["SHIPLAB_SECRET_KEY"], "database-url": pg_url,
+                   "redis-url": REDIS_URL, "lti-private-key": lti_key})
+    _check_prod_server(_boot(tmp_path, env, pg_url), lti_key)
+
+
+def test_prod_without_the_lti_key_refuses_to_start(tmp_path: Path, pg_url: str,
+                                                   lti_key: str) -> None:
+    env = compose_env(_values(lti_key))
+    del env["SHIPLAB_LTI_PRIVATE_KEY"]
+    server = _boot(tmp_path, env, pg_url)
+    with pytest.raises(RuntimeError) as refused:
+        server.start(timeout_s=60.0)
+    exit_code = server.process.returncode if server.process else None
+    server.stop()
+    assert exit_code == 2  # exits at once, even with several workers (no respawn loop)
+    assert "configuration error" in str(refused.value)
+    assert "SHIPLAB_LTI_PRIVATE_KEY" in str(refused.value)
