@@ -291,14 +291,15 @@ def _page(runs: list[Run], limit: int) -> tuple[list[Run], str | None]:
     return runs, None
 
 
-def list_simulations(db: Session, owner_id: int, limit: int = 20, cursor: str | None = None
-                     ) -> dict[str, Any]:
+def list_simulations(db: Session, owner_id: int, limit: int = 20, cursor: str | None = None,
+                     *, include_request: bool = False) -> dict[str, Any]:
     """The owner's runs, newest first: ``{"items": [summary…], "next_cursor": str | None}``.
 
     Synchronous, as in the team interface (pages call it through ``run_in_threadpool``); the
     JSON API awaits ``list_simulations_async``. Raises ValueError for a cursor this server did
-    not issue."""
-    return _released(db, _list_simulations, owner_id, limit, cursor)
+    not issue. ``include_request`` adds each run's stored request (what the history page
+    describes each run by) without a query per run."""
+    return _released(db, _list_simulations, owner_id, limit, cursor, include_request)
 
 
 async def list_simulations_async(db: Session, owner_id: int, limit: int = 20,
@@ -306,12 +307,13 @@ async def list_simulations_async(db: Session, owner_id: int, limit: int = 20,
     return await run_read(db, _released, _list_simulations, owner_id, limit, cursor)
 
 
-def _list_simulations(db: Session, owner_id: int, limit: int, cursor: str | None
-                      ) -> dict[str, Any]:
+def _list_simulations(db: Session, owner_id: int, limit: int, cursor: str | None,
+                      include_request: bool = False) -> dict[str, Any]:
     limit = max(1, min(limit, MAX_PAGE))
     runs = repo.list_owner_runs(db, owner_id, limit=limit + 1, before_id=decode_cursor(cursor))
     page, next_cursor = _page(runs, limit)
-    return {"items": [run_summary(r) for r in page], "next_cursor": next_cursor}
+    items = [run_summary(r) | ({"request": r.request} if include_request else {}) for r in page]
+    return {"items": items, "next_cursor": next_cursor}
 
 
 def list_course_simulations(db: Session, course_id: int, limit: int = 20,
@@ -329,7 +331,7 @@ def _list_course_simulations(db: Session, course_id: int, limit: int, cursor: st
     limit = max(1, min(limit, MAX_PAGE))
     runs = repo.list_course_runs(db, course_id, limit=limit + 1, before_id=decode_cursor(cursor))
     page, next_cursor = _page(runs, limit)
-    owners = {r.owner_id: repo.get_owner(db, r.owner_id) for r in page}
+    owners = repo.get_owners(db, {r.owner_id for r in page})
     items = []
     for run in page:
         owner = owners.get(run.owner_id)

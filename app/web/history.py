@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from typing import Annotated, Any
 
 from fastapi import APIRouter, Query, Request
@@ -22,15 +23,6 @@ router = APIRouter(include_in_schema=False)
 
 MAX_OVERLAY = 8
 OVERLAY_TABLE_ROWS = 25
-
-
-def _items(listing: Any) -> list[dict[str, Any]]:
-    """``list_simulations`` may return a page object/dict with ``items`` or a plain list."""
-    if isinstance(listing, dict):
-        return list(listing.get("items") or [])
-    if isinstance(listing, tuple):
-        return list(listing[0])
-    return list(listing)
 
 
 def headline(run: dict[str, Any]) -> str:
@@ -61,20 +53,15 @@ async def history(
     if owner is None:  # no session yet: no runs (and no guest row for a mere visit)
         return render(request, "runs.html", {"nav": "runs", "rows": [], "max_overlay": MAX_OVERLAY,
                                              "next_cursor": None, "first_page": True})
+    listing = functools.partial(simulations.list_simulations, db, owner.id, limit,
+                                include_request=True)
     try:
-        listing = await run_in_threadpool(simulations.list_simulations, db, owner.id, limit, cursor)
+        page = await run_in_threadpool(listing, cursor)
     except ValueError:  # a cursor this server did not issue: start from the newest
-        listing = await run_in_threadpool(simulations.list_simulations, db, owner.id, limit, None)
-    runs = _items(listing)
-    next_cursor = listing.get("next_cursor") if isinstance(listing, dict) else None
-    rows = []
-    for run in runs:
-        if "request" not in run:
-            # The listing is a summary; the stored request (no series) tells the runs apart.
-            full = await simulations.get_simulation(db, run["id"], owner.id, include_series=False)
-            run = {**run, "request": (full or {}).get("request") or {}}
-        setup = describe_request(run["request"])
-        rows.append({"run": run, "setup": setup, "headline": headline(run)})
+        page = await run_in_threadpool(listing, None)
+    rows = [{"run": run, "setup": describe_request(run["request"] or {}), "headline": headline(run)}
+            for run in page["items"]]
+    next_cursor = page["next_cursor"]
     return render(request, "runs.html", {"nav": "runs", "rows": rows, "max_overlay": MAX_OVERLAY,
                                          "next_cursor": next_cursor, "first_page": not cursor})
 

@@ -100,3 +100,46 @@ def test_runner_refuses_beyond_its_queue_and_times_out() -> None:
         asyncio.run(slow.call(time.sleep, 0.5))
     runner.shutdown()
     slow.shutdown()
+
+
+def test_listings_carry_what_pages_need_in_a_fixed_number_of_queries(
+        env: tuple[Session, Settings]) -> None:
+    """The history page describes each run by its request, the course listing names each
+    owner: both from the listing itself, not a query per row (counted on the engine)."""
+    from sqlalchemy import event
+
+    db, settings = env
+    student = repo.create_guest_owner(db)
+    others = [repo.create_guest_owner(db) for _ in range(6)]
+    course = repo.get_or_create_course(db, "LIST")
+
+    async def create(owner_id: int, count: int) -> None:
+        for i in range(count):
+            request = {**REQUESTS[i % 3], "manoeuvre": {**REQUESTS[i % 3]["manoeuvre"]}}
+            await service.create_simulation_result(db, owner_id=owner_id, request=request,
+                                                   course_id=course.id, settings=settings)
+
+    statements: list[str] = []
+    engine = db.get_bind()
+    event.listen(engine, "before_cursor_execute", lambda *a: statements.append(a[2]))
+
+    def queries(fn, *args, **kwargs):  # type: ignore[no-untyped-def]
+        statements.clear()
+        result = fn(db, *args, **kwargs)
+        return result, len(statements)
+
+    asyncio.run(create(student.id, 2))
+    small, few = queries(service.list_simulations, student.id, 50, include_request=True)
+    asyncio.run(create(student.id, 10))
+    for other in others:
+        asyncio.run(create(other.id, 2))
+    large, many = queries(service.list_simulations, student.id, 50, include_request=True)
+    assert many == few and len(large["items"]) == 12 > len(small["items"])
+    assert [item["request"] for item in large["items"][-2:]] == [REQUESTS[1], REQUESTS[0]]
+    assert all("request" not in item
+               for item in service.list_simulations(db, student.id, 50)["items"])
+
+    listed, course_queries = queries(service.list_course_simulations, course.id, 50)
+    assert len(listed["items"]) == 24 and course_queries <= 4
+    assert {item["owner"]["id"] for item in listed["items"]} == {student.id} | {
+        o.id for o in others}
