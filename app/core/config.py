@@ -77,6 +77,8 @@ class Settings(BaseSettings):
     min_series_dt_s: float = Field(default=0.01, gt=0)
     sim_timeout_s: float = Field(default=20.0, gt=0)
     sim_workers: int = Field(default=2, ge=1, le=64)
+    # > 0: simulations run in this many processes instead of threads (see app.services.runner).
+    sim_processes: int = Field(default=0, ge=0, le=64)
     # Simulations waiting for a worker beyond this are refused with 503 instead of queueing forever.
     sim_queue_limit: int = Field(default=256, ge=1)
 

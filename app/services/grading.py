@@ -16,7 +16,7 @@ from starlette.concurrency import run_in_threadpool
 from app.core.config import Settings
 from app.grading import Assignment, Submission, grade
 from app.services.idempotency import replay
-from app.services.runner import get_runner
+from app.services.runner import runner_for
 from app.services.simulations import canonical_hash
 from app.store import repo
 from app.store.db import write_lock
@@ -74,7 +74,7 @@ async def grade_submission(
         first = await run_in_threadpool(_replay, db, scope, idempotency_key, request_hash)
         if first is not None:
             return GradedAttempt(first.id, _body(first), replayed=True)
-    runner = get_runner(settings.sim_workers, settings.sim_queue_limit, settings.sim_timeout_s)
+    runner = runner_for(settings)
     result = (await runner.call(grade, assignment, submission)).to_dict()
     fields = {
         "course_id": course_id, "token_id": token_id, "owner_id": owner_id,

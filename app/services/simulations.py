@@ -26,7 +26,7 @@ from sqlalchemy.orm import Session
 
 from app.core.config import Settings, get_settings
 from app.services.idempotency import replay
-from app.services.runner import CACHE, get_runner, request_key, simulate_cached
+from app.services.runner import SimRunner, request_key, runner_for
 from app.store import repo
 from app.store.base import utcnow
 from app.store.db import release, run_read
@@ -88,8 +88,8 @@ def check_series_length(response: dict[str, Any], settings: Settings) -> None:
                    f"{settings.max_series_points}: use a larger series_dt_s"}])
 
 
-def _runner(settings: Settings):  # type: ignore[no-untyped-def]
-    return get_runner(settings.sim_workers, settings.sim_queue_limit, settings.sim_timeout_s)
+def _runner(settings: Settings) -> SimRunner:
+    return runner_for(settings)
 
 
 def iso_utc(moment: datetime) -> str:
@@ -182,8 +182,7 @@ async def create_simulation_result(
             return CreatedRun(first.id, _run_body(first, regenerated), replayed=True)
     check_bounds(request, settings)
     # A cache hit needs no worker thread at all.
-    response = CACHE.get(request_hash) or await runner.call(simulate_cached, request,
-                                                           request_hash)
+    response = await runner.simulate(request, request_hash)
     check_series_length(response, settings)
     writer = get_writer(str(settings.database_url))
     try:

@@ -201,3 +201,26 @@ def test_https_base_url_gives_samesite_none_secure_cookie(tmp_path: Path) -> Non
         assert "samesite=none" in cookie and "secure" in cookie
     finally:
         server.stop()
+
+
+def test_process_pool_server_answers_like_the_thread_pool(module_server: LiveServer,
+                                                          tmp_path: Path) -> None:
+    """SHIPLAB_SIM_PROCESSES=2: 30 concurrent distinct runs, every one stored, each answer equal
+    to the default (thread-pool) server's for the same request."""
+    server = LiveServer(data_dir=tmp_path / "var", env={"SHIPLAB_SIM_PROCESSES": "2"}).start()
+    try:
+        async def burst(url: str) -> list[httpx.Response]:
+            async with httpx.AsyncClient(base_url=url, timeout=60) as ac:
+                return await asyncio.gather(*[
+                    ac.post("/api/v1/simulations", json=turn(8 + i * 0.37, -5 - i))
+                    for i in range(30)])
+
+        processed = asyncio.run(burst(server.url))
+        assert [r.status_code for r in processed] == [201] * 30
+        assert count_rows(server, "runs") == 30
+        threaded = asyncio.run(burst(module_server.url))
+        for a, b in zip(processed, threaded, strict=True):
+            assert a.json()["metrics"] == b.json()["metrics"]
+            assert a.json()["series"] == b.json()["series"]
+    finally:
+        server.stop()

@@ -102,6 +102,23 @@ def test_runner_refuses_beyond_its_queue_and_times_out() -> None:
     slow.shutdown()
 
 
+def test_process_runner_recovers_when_a_worker_dies() -> None:
+    """A child killed mid-call (here it exits) fails that call as busy (503), not as a 500,
+    and the next call runs on a fresh pool."""
+    import os
+
+    runner = SimRunner(workers=1, queue_limit=4, timeout_s=30.0, processes=1)
+    try:
+        first = asyncio.run(runner.simulate(REQUESTS[0]))
+        with pytest.raises(Overloaded, match="worker stopped"):
+            asyncio.run(runner.call(os._exit, 1))
+        request = {**REQUESTS[1], "manoeuvre": {**REQUESTS[1]["manoeuvre"], "speed_kn": 11.5}}
+        again = asyncio.run(runner.simulate(request))
+        assert again["metrics"] != first["metrics"] and again["series"]["t_s"]
+    finally:
+        runner.shutdown()
+
+
 def test_listings_carry_what_pages_need_in_a_fixed_number_of_queries(
         env: tuple[Session, Settings]) -> None:
     """The history page describes each run by its request, the course listing names each
