@@ -2,6 +2,8 @@
 
 ``module_server`` is one server for a whole test module (cheaper; tests isolate themselves by
 using their own httpx client, i.e. their own guest session, or their own course/token).
+``sqlite_db`` is a session on a freshly migrated SQLite file; ``pg_url`` a throw-away PostgreSQL
+database for a test module (skipped, with the reason, only when no PostgreSQL server answers).
 """
 
 from __future__ import annotations
@@ -10,8 +12,10 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from sqlalchemy.orm import Session
 
 from tests.support.browser import CHROMIUM, CHROMIUM_ARGS
+from tests.support.postgres import PG_ADMIN, admin_connection, temporary_database
 from tests.support.server import LiveServer
 
 
@@ -31,6 +35,32 @@ def module_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[LiveServ
         yield server
     finally:
         server.stop()
+
+
+@pytest.fixture
+def sqlite_db(tmp_path: Path) -> Iterator[Session]:
+    from app.store.db import dispose_all, get_session_factory, migrate
+
+    url = f"sqlite:///{tmp_path / 'store.db'}"
+    migrate(url)
+    session = get_session_factory(url)()
+    try:
+        yield session
+    finally:
+        session.close()
+        dispose_all()
+
+
+@pytest.fixture(scope="module")
+def pg_url() -> Iterator[str]:
+    import psycopg
+
+    try:
+        admin_connection().close()
+    except psycopg.OperationalError as exc:
+        pytest.skip(f"PostgreSQL at {PG_ADMIN} is unreachable: {exc}")
+    with temporary_database() as url:
+        yield url
 
 
 @pytest.fixture(scope="module")

@@ -17,7 +17,6 @@ import re
 import secrets
 import subprocess
 import sys
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -29,7 +28,6 @@ from cryptography.hazmat.primitives.serialization import load_pem_private_key
 from app.core.config import Settings
 from app.lti.config import LtiSettings
 from app.web.config import WebSettings
-from tests.support.postgres import PG_ADMIN, admin_connection, temporary_database
 from tests.support.server import LiveServer
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -77,18 +75,6 @@ def k8s_env(secrets_by_key: dict[str, str]) -> dict[str, str]:
             assert key in secrets_by_key, f"the k8s secret needs {key!r}: give it a value here"
             env[item["name"]] = secrets_by_key[key]
     return env
-
-
-@pytest.fixture(scope="module")
-def pg_url() -> Iterator[str]:
-    import psycopg
-
-    try:
-        admin_connection().close()
-    except psycopg.OperationalError as exc:
-        pytest.skip(f"PostgreSQL at {PG_ADMIN} is unreachable: {exc}")
-    with temporary_database("shiplab_deploy") as url:
-        yield url
 
 
 @pytest.fixture(scope="module")

@@ -4,8 +4,6 @@ with the number of learners (the page used to issue one query per learner and pe
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-from pathlib import Path
 from typing import Any
 
 import pytest
@@ -16,20 +14,12 @@ from app.lti.models import LtiAttempt, LtiLink, LtiPlatform, LtiScoreOutbox
 from app.lti.routes_instructor import _course_data
 from app.lti.session import LaunchSession
 from app.store import repo
-from app.store.db import dispose_all, get_session_factory, migrate
 from app.store.models import Owner
 
 
 @pytest.fixture
-def db(tmp_path: Path) -> Iterator[Session]:
-    url = f"sqlite:///{tmp_path / 'dashboard.db'}"
-    migrate(url)
-    session = get_session_factory(url)()
-    try:
-        yield session
-    finally:
-        session.close()
-        dispose_all()
+def db(sqlite_db: Session) -> Session:
+    return sqlite_db
 
 
 def _course(db: Session, key: str) -> tuple[int, LtiPlatform]:

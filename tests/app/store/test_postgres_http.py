@@ -15,23 +15,10 @@ import httpx
 import pytest
 
 from tests.support.api import bearer, count_rows, make_token
-from tests.support.postgres import PG_ADMIN, admin_connection, temporary_database
 from tests.support.server import LiveServer
 
 TURN = {"ship": {"preset": "paper-table1"},
         "manoeuvre": {"kind": "turning_circle", "speed_kn": 25, "rudder_deg": -35}}
-
-
-@pytest.fixture(scope="module")
-def pg_url() -> Iterator[str]:
-    import psycopg
-
-    try:
-        admin_connection().close()
-    except psycopg.OperationalError as exc:
-        pytest.skip(f"PostgreSQL at {PG_ADMIN} is unreachable: {exc}")
-    with temporary_database() as url:
-        yield url
 
 
 @pytest.fixture(scope="module")

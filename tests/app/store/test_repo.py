@@ -2,28 +2,17 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-from pathlib import Path
-
 import pytest
 from sqlalchemy import select, text
 from sqlalchemy.orm import Session
 
 from app.store import repo
-from app.store.db import dispose_all, get_session_factory, migrate
 from app.store.models import Owner
 
 
 @pytest.fixture
-def db(tmp_path: Path) -> Iterator[Session]:
-    url = f"sqlite:///{tmp_path / 'repo.db'}"
-    migrate(url)
-    session = get_session_factory(url)()
-    try:
-        yield session
-    finally:
-        session.close()
-        dispose_all()
+def db(sqlite_db: Session) -> Session:
+    return sqlite_db
 
 
 def test_tokens_are_stored_hashed_and_found_by_value(db: Session) -> None:
