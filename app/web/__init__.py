@@ -10,6 +10,7 @@ from fastapi import FastAPI
 from starlette.middleware.gzip import GZipMiddleware
 
 from app.web.assets import STATIC_DIR, STATIC_PREFIX, VersionedStaticFiles, warn_if_assets_missing
+from app.web.cross_site import CrossSiteGuardMiddleware
 from app.web.security import SecurityHeadersMiddleware, add_frame_ancestor_source, frame_ancestors
 
 __all__ = ["install", "add_frame_ancestor_source", "frame_ancestors"]
@@ -27,4 +28,7 @@ def install(app: FastAPI) -> None:
     if not any(getattr(m, "cls", None) is GZipMiddleware for m in app.user_middleware):
         app.add_middleware(GZipMiddleware, minimum_size=800)
     app.add_middleware(SecurityHeadersMiddleware, fastapi_app=app)
+    settings = getattr(app.state, "settings", None)
+    app.add_middleware(CrossSiteGuardMiddleware,
+                       base_url=getattr(settings, "base_url", None))
     warn_if_assets_missing()

@@ -7,6 +7,7 @@ import re
 import httpx
 import pytest
 
+from tests.support.api import count_rows
 from tests.support.server import LiveServer
 
 pytestmark = pytest.mark.timeout(60)
@@ -103,3 +104,28 @@ def test_a_mere_visit_creates_no_guest(web_server: LiveServer) -> None:
                                             "manoeuvre.speed_kn": "25", "model": "linear"})
         assert response.status_code == 303
         assert "shiplab_session=" in response.headers["set-cookie"]
+
+
+RUN_FORM = {"ship.preset": "paper-table1", "manoeuvre.kind": "turning_circle",
+            "manoeuvre.speed_kn": "25", "manoeuvre.rudder_deg": "-35", "model": "linear"}
+
+
+@pytest.mark.parametrize("headers", [
+    {"Sec-Fetch-Site": "cross-site", "Origin": "https://evil.example"},
+    {"Sec-Fetch-Site": "same-site", "Origin": "https://other.lab.example"},
+    {"Origin": "https://evil.example"},  # a browser without Sec-Fetch-* headers
+], ids=["cross-site", "same-site", "origin-only"])
+def test_a_form_posted_from_another_site_is_refused_and_stores_nothing(
+        web_server: LiveServer, headers: dict[str, str]) -> None:
+    with client(web_server) as http:
+        assert http.post("/runs", data=RUN_FORM).status_code == 303  # the victim's session
+        before = count_rows(web_server, "runs")
+        forged = http.post("/runs", data=RUN_FORM, headers=headers)
+        assert forged.status_code == 403 and "another site" in forged.text
+        assert count_rows(web_server, "runs") == before
+        own = http.post("/runs", data=RUN_FORM, headers={
+            "Sec-Fetch-Site": "same-origin", "Origin": web_server.url})
+        assert own.status_code == 303
+        plain = http.post("/runs", data=RUN_FORM, headers={"Origin": web_server.url})
+        assert plain.status_code == 303
+        assert count_rows(web_server, "runs") == before + 2

@@ -1,0 +1,79 @@
+"""Refuse state-changing requests sent by another site (cross-site request forgery).
+
+Inside an LMS iframe the session cookie has to be ``SameSite=None``, so the browser attaches
+it to a form that any other site posts to the lab: without this check a page anywhere could start
+runs in a visitor's history. Browsers say where a request comes from (``Sec-Fetch-Site``, and
+``Origin`` on every POST); a POST, PUT, PATCH or DELETE from another site is answered 403 before
+it reaches a route. The lab's own pages post same-origin, inside an iframe too.
+
+Not checked, on purpose:
+- ``/api/``: JSON bodies only (a cross-site form cannot send ``application/json`` without a CORS
+  preflight, which the API does not grant) and bearer tokens;
+- ``/lti/login`` and ``/lti/launch``: the LMS posts these cross-site by protocol; forged launches
+  are refused by the id_token checks instead.
+"""
+
+from __future__ import annotations
+
+from urllib.parse import urlsplit
+
+from starlette.types import ASGIApp, Receive, Scope, Send
+
+UNSAFE_METHODS = frozenset({"POST", "PUT", "PATCH", "DELETE"})
+EXEMPT_PREFIXES = ("/api/", "/lti/login", "/lti/launch")
+# /lti/launch/confirm is posted by our own page (platform-storage binding): it is checked.
+CHECKED_DESPITE_PREFIX = ("/lti/launch/confirm",)
+
+REFUSAL = (b"<!doctype html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>Refused"
+           b"</title></head><body><h1>Refused: sent from another site</h1><p>This form was sent "
+           b"to ShipLab by another web site, so it was not carried out. Open ShipLab itself (or "
+           b"the activity in your course) and submit the form there.</p></body></html>")
+
+
+def _origin_of(url: str) -> str:
+    parts = urlsplit(url)
+    return f"{parts.scheme}://{parts.netloc}".lower()
+
+
+def _own_origins(scope: Scope, base_url: str | None) -> set[str]:
+    origins = {_origin_of(base_url)} if base_url else set()
+    for name, value in scope.get("headers") or []:
+        if name == b"host":
+            origins.add(f"{scope.get('scheme', 'http')}://{value.decode('latin-1')}".lower())
+    return origins
+
+
+def is_cross_site(scope: Scope, base_url: str | None) -> bool:
+    """True when the browser says the request comes from another site."""
+    headers = dict(scope.get("headers") or [])
+    fetch_site = headers.get(b"sec-fetch-site", b"").decode("latin-1").lower()
+    if fetch_site in ("cross-site", "same-site"):
+        return True
+    if fetch_site in ("same-origin", "none"):
+        return False
+    origin = headers.get(b"origin", b"").decode("latin-1").lower()
+    # No Sec-Fetch-Site (older browsers, scripts): judge by Origin; no Origin at all is not a
+    # browser form post from another site (browsers send Origin on every cross-site POST).
+    return bool(origin) and origin not in _own_origins(scope, base_url)
+
+
+class CrossSiteGuardMiddleware:
+    def __init__(self, app: ASGIApp, base_url: str | None) -> None:
+        self.app = app
+        self.base_url = base_url
+
+    def _checked(self, path: str) -> bool:
+        if path.startswith(CHECKED_DESPITE_PREFIX):
+            return True
+        return not path.startswith(EXEMPT_PREFIXES)
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if (scope["type"] == "http" and scope["method"] in UNSAFE_METHODS
+                and self._checked(scope["path"]) and is_cross_site(scope, self.base_url)):
+            await send({"type": "http.response.start", "status": 403, "headers": [
+                (b"content-type", b"text/html; charset=utf-8"),
+                (b"content-length", str(len(REFUSAL)).encode()),
+                (b"cache-control", b"no-store")]})
+            await send({"type": "http.response.body", "body": REFUSAL})
+            return
+        await self.app(scope, receive, send)
