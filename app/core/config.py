@@ -19,7 +19,7 @@ from pydantic_settings import BaseSettings, SettingsConfigDict
 
 SECRET_FILE_NAME = "secret_key"
 MIN_SECRET_CHARS = 32
-# Values that show up in sample configs and tutorials; never accepted in prod.
+# Values that show up in sample configs and tutorials; never accepted outside dev.
 PLACEHOLDER_SECRETS = frozenset(
     {"", "changeme", "change-me", "change_me", "secret", "dev", "development", "please-change",
      "replace-me", "insecure", "xxx", "todo", "test"}
@@ -27,7 +27,7 @@ PLACEHOLDER_SECRETS = frozenset(
 
 
 class InsecureSettings(RuntimeError):
-    """Raised when prod settings are missing a secret or use a placeholder."""
+    """Raised when settings outside dev use a placeholder secret (or prod has none)."""
 
 
 def _load_or_create_dev_secret(data_dir: Path) -> str:
@@ -88,13 +88,16 @@ class Settings(BaseSettings):
             self.database_url = f"sqlite:///{self.data_dir / 'shiplab.db'}"
         if self.base_url is not None:
             self.base_url = self.base_url.rstrip("/")
-        if self.env == "prod":
-            if is_placeholder_secret(self.secret_key):
-                raise InsecureSettings(
-                    "SHIPLAB_SECRET_KEY must be set to a random value of at least "
-                    f"{MIN_SECRET_CHARS} characters when SHIPLAB_ENV=prod"
-                )
-        elif not self.secret_key:
+        # Outside dev a secret that was given must be a real one; prod must be given one
+        # (test may generate one, like dev, so a test run needs no configuration).
+        given = self.secret_key is not None
+        if (self.env == "prod" or (self.env != "dev" and given)) \
+                and is_placeholder_secret(self.secret_key):
+            raise InsecureSettings(
+                "SHIPLAB_SECRET_KEY must be set to a random value of at least "
+                f"{MIN_SECRET_CHARS} characters when SHIPLAB_ENV={self.env}"
+            )
+        if not self.secret_key:
             self.secret_key = _load_or_create_dev_secret(self.data_dir)
         return self
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from app.core.config import InsecureSettings, Settings
+from app.core.config import InsecureSettings, Settings, is_placeholder_secret
 
 
 def test_dev_secret_is_generated_once_with_private_mode(tmp_path: Path) -> None:
@@ -25,6 +25,16 @@ def test_prod_refuses_missing_or_placeholder_secret(tmp_path: Path, secret: str 
     with pytest.raises(InsecureSettings):
         Settings(env="prod", data_dir=tmp_path, secret_key=secret)
     assert not (tmp_path / "secret_key").exists()
+
+
+@pytest.mark.parametrize("secret", ["", "changeme", "test", "short-but-not-placeholder"])
+def test_test_env_refuses_a_placeholder_secret_but_may_generate_one(
+        tmp_path: Path, secret: str) -> None:
+    with pytest.raises(InsecureSettings, match="SHIPLAB_ENV=test"):
+        Settings(env="test", data_dir=tmp_path, secret_key=secret)
+    generated = Settings(env="test", data_dir=tmp_path)
+    assert generated.secret_key and not is_placeholder_secret(generated.secret_key)
+    assert Settings(env="dev", data_dir=tmp_path, secret_key="changeme").secret_key == "changeme"
 
 
 def test_prod_accepts_a_real_secret(tmp_path: Path) -> None:
