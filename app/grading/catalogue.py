@@ -61,6 +61,30 @@ _CATALOGUE: dict[str, dict[str, Any]] = {
              "label": "TD/L ≤ 4"},
         ],
     },
+    "pullout-stability": {
+        "title": "Pull-out test: is the paper's ship directionally stable?",
+        "description": (
+            "Turn the paper's ship steadily at 25 kn with 2.5° of rudder (inside the linear "
+            "range), then put the rudder to midships and let the run go on (the pull-out test). "
+            "A directionally stable ship's yaw rate decays to zero; an unstable one keeps "
+            "turning. Report the yaw rate at the start of the pull-out and the yaw rate left at "
+            "the end of the run (°/s, each within 5 %), and the ratio of the two (within "
+            "±0.002). Compare the decay with the ship's slow time constant T1 and its "
+            "stability criterion C: the paper's ship is only just stable."),
+        "request": {
+            "ship": {"preset": "paper-table1"},
+            "manoeuvre": {"kind": "pullout", "speed_kn": 25, "rudder_deg": -2.5},
+            "model": "linear",
+        },
+        "questions": [
+            {"metric": "initial_yaw_rate_deg_s", "rel_tol": 0.05, "points": 1,
+             "label": "yaw rate at the start of the pull-out"},
+            {"metric": "final_yaw_rate_deg_s", "rel_tol": 0.05, "points": 1,
+             "label": "yaw rate left at the end"},
+            {"metric": "yaw_rate_ratio", "abs_tol": 0.002, "points": 1,
+             "label": "final / initial yaw rate"},
+        ],
+    },
 }
 
 

@@ -20,6 +20,7 @@ from app.lti.outbox import worker_for
 from app.lti.render import render
 from app.lti.runtime import get_runtime
 from app.store import repo
+from app.web.present import unit_of
 
 router = APIRouter(tags=["lti"])
 
@@ -40,7 +41,7 @@ def _fields(assignment: Assignment) -> list[dict[str, Any]]:
     for q in assignment.questions:
         if isinstance(q, MetricQuestion):
             fields.append({"name": f"answer.{q.metric}", "kind": "number",
-                           "label": q.label or q.metric, "unit": q.metric.rsplit("_", 1)[-1]})
+                           "label": q.label or q.metric, "unit": unit_of(q.metric)})
         elif isinstance(q, CriterionQuestion):
             fields.append({"name": f"criterion.{q.criterion}", "kind": "bool",
                            "label": q.label or f"Is the {q.criterion} criterion met?"})

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
 import simcore
@@ -100,3 +102,23 @@ def test_zigzag_overshoots_and_imo_criterion() -> None:
     assert [t.points for t in result.tests] == [1, 0, 1]
     assert result.score == pytest.approx(2 / 3)
     assert "too low" in result.tests[1].message
+
+
+def test_pullout_stability_assignment_is_inside_the_linear_range_and_graded() -> None:
+    assignment = get_assignment("pullout-stability")
+    response = simcore.simulate(assignment.request.to_simcore())
+    assert response["warnings"] == []  # the question is asked where the model holds
+    metrics = response["metrics"]
+    # Marginally stable ship: after the pull-out the yaw rate decays with the slow pole T1 of
+    # the model (the fast pole T2 ~ 2 s is long gone after ~500 s).
+    t1_s = response["model"]["nomoto"]["T1_s"]
+    assert 0 < metrics["yaw_rate_ratio"] < 0.05
+    assert metrics["yaw_rate_ratio"] == pytest.approx(
+        math.exp(-metrics["duration_s"] / t1_s), rel=0.05)
+    right = {"initial_yaw_rate_deg_s": metrics["initial_yaw_rate_deg_s"] * 1.02,
+             "final_yaw_rate_deg_s": metrics["final_yaw_rate_deg_s"] * 0.97,
+             "yaw_rate_ratio": metrics["yaw_rate_ratio"] + 0.001}
+    assert grade(assignment, Submission(answers=right)).score == pytest.approx(1.0)
+    wrong = {**right, "final_yaw_rate_deg_s": 0.0}  # "it stops turning at once": not so
+    result = grade(assignment, Submission(answers=wrong))
+    assert [t.points for t in result.tests] == [1, 0, 1]
