@@ -18,7 +18,8 @@ def deep_link(pair: Pair, chosen: list[str], **options: str) -> list[dict[str, A
     assert answer.status_code == 303 and "/lti/deep-link?" in answer.headers["location"]
     picker = teacher.get(answer.headers["location"])
     assert picker.status_code == 200
-    for assignment_id in ("paper-turning-circle", "zigzag-10-10-imo", "rudder-area-design-td4l"):
+    for assignment_id in ("paper-turning-circle", "zigzag-10-10-imo", "rudder-area-design-td4l",
+                          "pullout-stability"):
         assert f'value="{assignment_id}"' in picker.text
     token = token_of(answer.headers["location"])
     response = teacher.post(f"{pair.tool.url}/lti/deep-link?lt={token}",
