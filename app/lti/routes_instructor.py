@@ -54,14 +54,12 @@ def _course_data(db: DbSession, session: InstructorLaunch) -> dict[str, Any]:
     # Owners through the repository (the core tables are not queried from here).
     owners = repo.get_owners(db, {r.owner_id for r in runs} | {a.owner_id for a in attempts})
     latest_outbox = {(r.link_id, r.owner_id): r for r in outbox_rows}  # ordered: last wins
-    by_link_owner: dict[tuple[int, int], list[LtiAttempt]] = {}
+    by_link: dict[int, dict[int, list[LtiAttempt]]] = {}
     for a in attempts:
-        by_link_owner.setdefault((a.link_id, a.owner_id), []).append(a)
+        by_link.setdefault(a.link_id, {}).setdefault(a.owner_id, []).append(a)
     grades = []
     for link in links:
-        for (link_id, owner_id), owner_attempts in by_link_owner.items():
-            if link_id != link.id:
-                continue
+        for owner_id, owner_attempts in by_link.get(link.id, {}).items():
             grades.append({"link": link, "owner": owners.get(owner_id),
                            "attempts": len(owner_attempts),
                            "kept": attempt_store.policy_score(link, owner_attempts),

@@ -47,19 +47,19 @@ class SimRunner:
     def __init__(self, workers: int, queue_limit: int, timeout_s: float,
                  processes: int = 0) -> None:
         self.processes = processes
-        self._pool = self._new_pool(workers)
-        self._workers = workers
+        self.workers = workers
+        self.timeout_s = timeout_s
         self._pool_lock = threading.Lock()
         self._slots = threading.BoundedSemaphore((processes or workers) + queue_limit)
-        self.timeout_s = timeout_s
+        self._pool = self._new_pool()
 
-    def _new_pool(self, workers: int) -> Executor:
+    def _new_pool(self) -> Executor:
         if self.processes > 0:
             # forkserver: children start from a clean interpreter, not a copy of a process
             # holding database connections, locks and an event loop.
             return ProcessPoolExecutor(max_workers=self.processes, initializer=_warm_up,
                                        mp_context=multiprocessing.get_context("forkserver"))
-        return ThreadPoolExecutor(max_workers=workers, thread_name_prefix="simcore")
+        return ThreadPoolExecutor(max_workers=self.workers, thread_name_prefix="simcore")
 
     async def simulate(self, request: dict[str, Any], key: str | None = None) -> dict[str, Any]:
         """simcore.simulate through the result cache (looked up here, on the loop: µs)."""
@@ -103,7 +103,7 @@ class SimRunner:
             pool = self._pool
             if isinstance(pool, ProcessPoolExecutor) and getattr(pool, "_broken", False):
                 log.warning("simulation process pool broken; starting a new one")
-                self._pool = self._new_pool(self._workers)
+                self._pool = self._new_pool()
                 pool.shutdown(wait=False, cancel_futures=True)
 
     def shutdown(self) -> None:

@@ -26,7 +26,7 @@ from sqlalchemy.orm import Session
 
 from app.core.config import Settings, get_settings
 from app.services.idempotency import replay
-from app.services.runner import SimRunner, request_key, runner_for
+from app.services.runner import request_key, runner_for
 from app.store import repo
 from app.store.base import utcnow
 from app.store.db import release, run_read
@@ -86,10 +86,6 @@ def check_series_length(response: dict[str, Any], settings: Settings) -> None:
             "loc": ["output", "series_dt_s"], "type": "too_many_points",
             "msg": f"the run produced {points} series points; at most "
                    f"{settings.max_series_points}: use a larger series_dt_s"}])
-
-
-def _runner(settings: Settings) -> SimRunner:
-    return runner_for(settings)
 
 
 def iso_utc(moment: datetime) -> str:
@@ -174,7 +170,7 @@ async def create_simulation_result(
 ) -> CreatedRun:
     settings = settings or get_settings()
     request_hash = canonical_hash(request)
-    runner = _runner(settings)
+    runner = runner_for(settings)
     if idempotency_key is not None:
         first = await run_read(db, _replay, owner_id, idempotency_key, request_hash)
         if first is not None:
@@ -250,7 +246,7 @@ async def get_simulation(db: Session, run_id: int | str, owner_id: int, *,
         return None
     if not include_series:
         return _run_body(run, None)
-    response = await _runner(get_settings()).simulate(run.request)
+    response = await runner_for(get_settings()).simulate(run.request)
     return _run_body(run, response)
 
 

@@ -20,9 +20,10 @@ from urllib.parse import urlsplit
 from starlette.types import ASGIApp, Receive, Scope, Send
 
 UNSAFE_METHODS = frozenset({"POST", "PUT", "PATCH", "DELETE"})
-EXEMPT_PREFIXES = ("/api/", "/lti/login", "/lti/launch")
-# /lti/launch/confirm is posted by our own page (platform-storage binding): it is checked.
-CHECKED_DESPITE_PREFIX = ("/lti/launch/confirm",)
+EXEMPT_PREFIX = "/api/"
+# Exact paths: /lti/launch/confirm is posted by our own page (platform-storage binding) and is
+# checked like any other form.
+EXEMPT_PATHS = frozenset({"/lti/login", "/lti/launch"})
 
 REFUSAL = (b"<!doctype html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>Refused"
            b"</title></head><body><h1>Refused: sent from another site</h1><p>This form was sent "
@@ -35,16 +36,9 @@ def _origin_of(url: str) -> str:
     return f"{parts.scheme}://{parts.netloc}".lower()
 
 
-def _own_origins(scope: Scope, base_url: str | None) -> set[str]:
-    origins = {_origin_of(base_url)} if base_url else set()
-    for name, value in scope.get("headers") or []:
-        if name == b"host":
-            origins.add(f"{scope.get('scheme', 'http')}://{value.decode('latin-1')}".lower())
-    return origins
-
-
-def is_cross_site(scope: Scope, base_url: str | None) -> bool:
-    """True when the browser says the request comes from another site."""
+def is_cross_site(scope: Scope, base_origin: str | None) -> bool:
+    """True when the browser says the request comes from another site (``base_origin``: the
+    configured public origin; the request's own Host counts as ours too)."""
     headers = dict(scope.get("headers") or [])
     fetch_site = headers.get(b"sec-fetch-site", b"").decode("latin-1").lower()
     if fetch_site in ("cross-site", "same-site"):
@@ -54,22 +48,22 @@ def is_cross_site(scope: Scope, base_url: str | None) -> bool:
     origin = headers.get(b"origin", b"").decode("latin-1").lower()
     # No Sec-Fetch-Site (older browsers, scripts): judge by Origin; no Origin at all is not a
     # browser form post from another site (browsers send Origin on every cross-site POST).
-    return bool(origin) and origin not in _own_origins(scope, base_url)
+    if not origin or origin == base_origin:
+        return False
+    host = headers.get(b"host", b"").decode("latin-1")
+    return origin != f"{scope.get('scheme', 'http')}://{host}".lower()
 
 
 class CrossSiteGuardMiddleware:
     def __init__(self, app: ASGIApp, base_url: str | None) -> None:
         self.app = app
-        self.base_url = base_url
-
-    def _checked(self, path: str) -> bool:
-        if path.startswith(CHECKED_DESPITE_PREFIX):
-            return True
-        return not path.startswith(EXEMPT_PREFIXES)
+        self.base_origin = _origin_of(base_url) if base_url else None
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if (scope["type"] == "http" and scope["method"] in UNSAFE_METHODS
-                and self._checked(scope["path"]) and is_cross_site(scope, self.base_url)):
+                and not scope["path"].startswith(EXEMPT_PREFIX)
+                and scope["path"] not in EXEMPT_PATHS
+                and is_cross_site(scope, self.base_origin)):
             await send({"type": "http.response.start", "status": 403, "headers": [
                 (b"content-type", b"text/html; charset=utf-8"),
                 (b"content-length", str(len(REFUSAL)).encode()),
