@@ -16,11 +16,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import limits
+from . import deadline, limits
 from .errors import InvalidRequest, field_error
 from .linear import LinearSystem
-from .request import Manoeuvre
+from .request import Manoeuvre, SolverOptions
 from .runner import RAD, RunResult
+
+# How often the loop looks at the caller's deadline (a check costs about 50 ns, a step 9 us).
+_DEADLINE_EVERY = 256
 
 
 @dataclass
@@ -39,11 +42,12 @@ class _Rudder:
 
 
 class _Stepper:
-    def __init__(self, system: LinearSystem, dt: float, scheme: str, v0: float = 0.0,
+    def __init__(self, system: LinearSystem, solver: SolverOptions, v0: float = 0.0,
                  r0: float = 0.0) -> None:
         self.sy = system
-        self.dt = dt
-        self.scheme = scheme
+        self.dt = solver.dt_s
+        self.scheme = solver.scheme
+        self.max_steps = solver.max_steps
         self.t = 0.0
         self.s = [v0, r0, 0.0, 0.0, 0.0]
         self.hist: list[list[float]] = [[0.0, *self.s, 0.0]]
@@ -74,10 +78,16 @@ class _Stepper:
         rudder.angle = rudder.at(dt)
         self.t += dt
         self.hist.append([self.t, *self.s, rudder.angle])
-        if len(self.hist) > limits.MAX_FIXED_STEPS:
+        steps = len(self.hist) - 1
+        if steps % _DEADLINE_EVERY == 0:
+            deadline.check()
+        if steps > self.max_steps:
+            # Only a run with duration_s null can get here (an explicit duration was counted
+            # before the first step, the automatic one from the exact run): this run needs
+            # more steps than the exact one suggested. At most the budget was spent.
             raise InvalidRequest([field_error(
-                ["solver", "dt_s"], f"dt_s = {dt:g} s needs more than {limits.MAX_FIXED_STEPS} "
-                "steps for this manoeuvre; use a larger step or set a shorter duration_s",
+                ["solver", "dt_s"], f"dt_s = {dt:g} s needs more than {self.max_steps} steps "
+                "for this manoeuvre; use a larger step or set a shorter duration_s",
                 "too_many_steps")])
 
     @property
@@ -126,11 +136,11 @@ def _sign(system: LinearSystem, delta: float) -> float:
     return turn_sign(system, delta)
 
 
-def fixed_turning(system: LinearSystem, man: Manoeuvre, dt: float, scheme: str) -> RunResult:
+def fixed_turning(system: LinearSystem, man: Manoeuvre, solver: SolverOptions) -> RunResult:
     delta = man.rudder_deg * RAD
     rate = None if man.rudder_rate_deg_s is None else man.rudder_rate_deg_s * RAD
     rudder = _Rudder(0.0 if rate is not None else delta, delta, rate)
-    st = _Stepper(system, dt, scheme)
+    st = _Stepper(system, solver)
     sign = _sign(system, delta)
     t_stop = man.duration_s if man.duration_s is not None else limits.DURATION_CAP_S
     t360_seen: float | None = None
@@ -161,12 +171,12 @@ def fixed_turning(system: LinearSystem, man: Manoeuvre, dt: float, scheme: str) 
     return _result(st, metrics, [])
 
 
-def fixed_zigzag(system: LinearSystem, man: Manoeuvre, dt: float, scheme: str) -> RunResult:
+def fixed_zigzag(system: LinearSystem, man: Manoeuvre, solver: SolverOptions) -> RunResult:
     delta = man.rudder_deg * RAD
     psi_s = man.heading_deg * RAD
     rate = None if man.rudder_rate_deg_s is None else man.rudder_rate_deg_s * RAD
     rudder = _Rudder(0.0 if rate is not None else delta, delta, rate)
-    st = _Stepper(system, dt, scheme)
+    st = _Stepper(system, solver)
     sign = _sign(system, delta)
     t_stop = man.duration_s if man.duration_s is not None else limits.DURATION_CAP_S
     stage = 1
@@ -188,7 +198,7 @@ def fixed_zigzag(system: LinearSystem, man: Manoeuvre, dt: float, scheme: str) -
             if -h > peak2:
                 peak2 = -h
             elif man.duration_s is None and "overshoot_2" not in ev:
-                ev["overshoot_2"] = st.t - dt
+                ev["overshoot_2"] = st.t - st.dt
                 t_stop = st.t + 0.5 * (st.t - ev["execute_3"])
     metrics: dict[str, float | None] = {
         "first_overshoot_deg": (peak1 - psi_s) / RAD if stage >= 3 else None,
@@ -201,12 +211,12 @@ def fixed_zigzag(system: LinearSystem, man: Manoeuvre, dt: float, scheme: str) -
     return _result(st, metrics, [])
 
 
-def fixed_initial_turning(system: LinearSystem, man: Manoeuvre, dt: float,
-                          scheme: str) -> RunResult:
+def fixed_initial_turning(system: LinearSystem, man: Manoeuvre,
+                          solver: SolverOptions) -> RunResult:
     delta = man.rudder_deg * RAD
     rate = None if man.rudder_rate_deg_s is None else man.rudder_rate_deg_s * RAD
     rudder = _Rudder(0.0 if rate is not None else delta, delta, rate)
-    st = _Stepper(system, dt, scheme)
+    st = _Stepper(system, solver)
     sign = _sign(system, delta)
     target = man.heading_deg * RAD
     t_stop = man.duration_s if man.duration_s is not None else limits.DURATION_CAP_S
@@ -230,12 +240,12 @@ def fixed_initial_turning(system: LinearSystem, man: Manoeuvre, dt: float,
     return _result(st, metrics, [])
 
 
-def fixed_pullout(system: LinearSystem, man: Manoeuvre, dt: float, scheme: str,
+def fixed_pullout(system: LinearSystem, man: Manoeuvre, solver: SolverOptions,
                   v0: float, r0: float, t_end: float) -> RunResult:
     rate = None if man.rudder_rate_deg_s is None else man.rudder_rate_deg_s * RAD
     delta = man.rudder_deg * RAD
     rudder = _Rudder(delta if rate is not None else 0.0, 0.0, rate)
-    st = _Stepper(system, dt, scheme, v0, r0)
+    st = _Stepper(system, solver, v0, r0)
     st.hist[0][6] = rudder.angle
     while st.t < t_end - 1e-9 and not st.diverged:
         st.step(rudder)

@@ -137,4 +137,8 @@ TURNING_MARGIN_FRACTION = 0.10
 # Default series: this many points evenly spaced over the run (t = 0 and the end included).
 DEFAULT_SERIES_POINTS = 241
 MAX_SERIES_POINTS = 20001
-MAX_FIXED_STEPS = 500_000
+# Fixed-step runs: at most this many explicit steps. Counted before stepping (from duration_s, or
+# from the exact run's length when duration_s is null), because the steps are the work: about
+# 9 us and 600 B each (RK4, kept for the series and the metrics), so 50 000 steps are ~0.5 s of
+# CPU and ~30 MB at worst. The former 500 000 cost 7.6 s and 175 MB before being refused.
+MAX_FIXED_STEPS = 50_000

@@ -67,12 +67,42 @@ class SolverOptions:
     method: str = "exact"
     dt_s: float = 5.0
     scheme: str = "euler"
+    # Steps the fixed-step integrator may take for this request (set from ``WorkBounds``).
+    max_steps: int = limits.MAX_FIXED_STEPS
 
 
 @dataclass(frozen=True)
 class OutputOptions:
     series_dt_s: float | None = None
     include_series: bool = True
+    # Series points this request may return (set from ``WorkBounds``).
+    max_points: int = limits.MAX_SERIES_POINTS
+
+
+@dataclass(frozen=True)
+class WorkBounds:
+    """How much work and output one request may ask for, checked before any simulating.
+
+    simcore's own limits by default (the CLI); a server passes tighter ones from its settings
+    (simcore never reads them itself). Every bound is enforced twice: at validation wherever the
+    request's own numbers decide it, and again inside the loop that does the work (a fixed-step
+    run with ``duration_s`` null, a series whose length is known only after solving), so a bound
+    can never be passed by more than one step.
+    """
+
+    max_duration_s: float = limits.DURATION_CAP_S
+    max_series_points: int = limits.MAX_SERIES_POINTS
+    max_fixed_steps: int = limits.MAX_FIXED_STEPS
+    min_series_dt_s: float = 0.0
+
+    def fixed_step_budget(self, include_series: bool) -> int:
+        """Steps a fixed-step run may take: each step is also a series point when included."""
+        if include_series:
+            return max(1, min(self.max_fixed_steps, self.max_series_points - 1))
+        return self.max_fixed_steps
+
+
+DEFAULT_BOUNDS = WorkBounds()
 
 
 @dataclass(frozen=True)
@@ -82,6 +112,7 @@ class SimulationRequest:
     solver: SolverOptions
     output: OutputOptions
     model: str = "linear"
+    bounds: WorkBounds = DEFAULT_BOUNDS
 
 
 KNOT_M_S = 1852.0 / 3600.0
@@ -307,8 +338,9 @@ def _parse_output(block: Any, errs: _Errors) -> OutputOptions:
     return OutputOptions(series_dt_s=series_dt, include_series=include)
 
 
-def parse_request(request: Any) -> SimulationRequest:
-    """Validate a whole request dict. Raises ``InvalidRequest`` listing every bad field."""
+def parse_request(request: Any, bounds: WorkBounds = DEFAULT_BOUNDS) -> SimulationRequest:
+    """Validate a whole request dict against ``bounds``. Raises ``InvalidRequest`` listing every
+    bad field."""
     errs = _Errors()
     if not isinstance(request, dict):
         errs.add([], "the request must be a JSON object", "not_an_object")
@@ -325,23 +357,73 @@ def parse_request(request: Any) -> SimulationRequest:
     solver = _parse_solver(request.get("solver"), errs)
     output = _parse_output(request.get("output"), errs)
     if manoeuvre is not None and not errs.items:
-        _check_work_bounds(manoeuvre, solver, output, errs)
+        solver, output = _check_work_bounds(manoeuvre, solver, output, bounds, errs)
     errs.raise_if_any()
     assert manoeuvre is not None
-    return SimulationRequest(ship, manoeuvre, solver, output, str(model))
+    return SimulationRequest(ship, manoeuvre, solver, output, str(model), bounds)
 
 
-def _check_work_bounds(m: Manoeuvre, s: SolverOptions, o: OutputOptions, errs: _Errors) -> None:
-    """Refuse requests whose output or step count would be unbounded."""
-    duration = m.duration_s if m.duration_s is not None else limits.DURATION_CAP_S
-    if o.series_dt_s is not None and m.duration_s is not None:
+def _check_work_bounds(m: Manoeuvre, s: SolverOptions, o: OutputOptions, bounds: WorkBounds,
+                       errs: _Errors) -> tuple[SolverOptions, OutputOptions]:
+    """Refuse what would be too much work or output, before any of it is done; return the
+    solver and output options carrying the budgets the loops enforce."""
+    if m.duration_s is not None and m.duration_s > bounds.max_duration_s:
+        errs.add(["manoeuvre", "duration_s"],
+                 f"duration_s must be at most {_fmt(bounds.max_duration_s)} s on this server, "
+                 f"got {_fmt(m.duration_s)}", "too_long")
+    if o.series_dt_s is not None and o.series_dt_s < bounds.min_series_dt_s:
+        errs.add(["output", "series_dt_s"],
+                 f"series_dt_s must be at least {_fmt(bounds.min_series_dt_s)} s on this "
+                 f"server, got {_fmt(o.series_dt_s)}", "too_small")
+    fixed = s.method == "fixed_step" and m.kind != "spiral"
+    if o.series_dt_s is not None and m.duration_s is not None and not fixed:
         points = m.duration_s / o.series_dt_s + 1
-        if points > limits.MAX_SERIES_POINTS:
+        if points > bounds.max_series_points:
+            shortest = m.duration_s / (bounds.max_series_points - 1)
             errs.add(["output", "series_dt_s"],
-                     f"series_dt_s gives {points:.0f} points; at most "
-                     f"{limits.MAX_SERIES_POINTS} (use a larger step)", "too_many_points")
-    if s.method == "fixed_step" and m.duration_s is not None and (
-            duration / s.dt_s > limits.MAX_FIXED_STEPS):
-        errs.add(["solver", "dt_s"],
-                 f"dt_s gives more than {limits.MAX_FIXED_STEPS} steps; use a larger step",
-                 "too_many_steps")
+                     f"series_dt_s = {_fmt(o.series_dt_s)} s gives {points:.0f} points over "
+                     f"duration_s = {_fmt(m.duration_s)} s; at most "
+                     f"{bounds.max_series_points}: use a larger series_dt_s (at least "
+                     f"{shortest:.3g} s)", "too_many_points")
+    budget = bounds.fixed_step_budget(o.include_series)
+    solver = SolverOptions(s.method, s.dt_s, s.scheme, max_steps=budget)
+    if fixed and m.duration_s is not None:
+        error = fixed_step_error(s.dt_s, m.duration_s, o.include_series, bounds,
+                                 automatic=False)
+        if error is not None:
+            errs.items.append(error)
+    return solver, OutputOptions(o.series_dt_s, o.include_series, bounds.max_series_points)
+
+
+def fixed_step_count(duration_s: float, dt_s: float) -> int:
+    """Steps of ``dt_s`` that cover ``duration_s``, counted as the integrator may take them.
+
+    The integrator adds dt to t, so when the duration is a whole number of steps rounding may
+    add one: that one is counted too, and the in-loop limit is never reached for a run this
+    count admitted."""
+    return math.floor(duration_s / dt_s + 1e-9) + 1
+
+
+def fixed_step_error(dt_s: float, duration_s: float, include_series: bool, bounds: WorkBounds,
+                     *, automatic: bool) -> dict[str, Any] | None:
+    """The ``solver.dt_s`` error when covering ``duration_s`` needs more steps than allowed.
+
+    The message gives the limit and the smallest step allowed for this duration, so a student
+    or an autograder knows at once what to change. ``automatic``: the duration is the run's own
+    (``duration_s`` null), known from the exact solution before any step is taken.
+    """
+    budget = bounds.fixed_step_budget(include_series)
+    steps = fixed_step_count(duration_s, dt_s)
+    if steps <= budget:
+        return None
+    smallest = duration_s / budget
+    which = "the automatic duration of this manoeuvre" if automatic else "duration_s"
+    why = f"at most {budget} steps"
+    if include_series and budget < bounds.max_fixed_steps:
+        why += (f" when the series is included (each step is a series point; up to "
+                f"{bounds.max_fixed_steps} with output.include_series false)")
+    return field_error(
+        ["solver", "dt_s"],
+        f"dt_s = {_fmt(dt_s)} s needs {steps} steps over {which} = {_fmt(duration_s)} s; "
+        f"{why}: for this duration use a dt_s of at least {smallest:.3g} s, or a shorter "
+        "duration_s", "too_many_steps")

@@ -9,6 +9,8 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
+from . import deadline
+
 ValueAndSlope = Callable[[float], tuple[float, float]]
 
 _MAX_MARCH = 20000
@@ -42,6 +44,7 @@ def first_crossing_with_slope(f: ValueAndSlope, t_lo: float, t_max: float, h0: f
     for _ in range(_MAX_MARCH):
         if t >= t_max or not math.isfinite(fv):
             return None
+        deadline.check()
         if df > 0.0:
             step = min(max(1.2 * (-fv / df), h_min), h_max)
         else:

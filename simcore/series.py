@@ -20,19 +20,19 @@ def sample_times(t_end: float, output: OutputOptions) -> FloatArray:
     step (the last interval may be shorter so that t_end itself is a sample).
     """
     if output.series_dt_s is None:
-        n = limits.DEFAULT_SERIES_POINTS
+        n = max(2, min(limits.DEFAULT_SERIES_POINTS, output.max_points))
         grid: FloatArray = np.arange(n, dtype=np.float64) * (t_end / (n - 1))
         grid[-1] = t_end
         return grid
     intervals = t_end / output.series_dt_s
-    if intervals + 1 > limits.MAX_SERIES_POINTS:
+    if intervals + 1 > output.max_points:
         # Only known once the run's length is: with duration_s null the request check could not
         # count the points. Refuse rather than silently change the spacing the student asked for.
-        shortest = t_end / (limits.MAX_SERIES_POINTS - 1)
+        shortest = t_end / (output.max_points - 1)
         raise InvalidRequest([field_error(
             ["output", "series_dt_s"],
             f"series_dt_s = {output.series_dt_s:g} s gives {intervals + 1:.3g} points over this "
-            f"{t_end:.1f} s run; at most {limits.MAX_SERIES_POINTS} (use at least "
+            f"{t_end:.1f} s run; at most {output.max_points} (use at least "
             f"{shortest:.3g} s)", "too_many_points")])
     n = math.floor(intervals + 1e-9)
     t: FloatArray = np.arange(n + 1, dtype=np.float64) * output.series_dt_s

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from . import __version__
+from . import __version__, deadline
 from .advice import linear_range_warning, stability_warnings
 from .criteria import initial_turning_criteria, turning_criteria, zigzag_criteria
 from .derivatives import LinearModel, build_model
@@ -21,10 +21,13 @@ from .indices import model_block
 from .linear import LinearSystem, SingularSystem, build_system
 from .others import initial_turning, pullout, spiral
 from .request import (
+    DEFAULT_BOUNDS,
     Manoeuvre,
     OutputOptions,
     ShipParticulars,
     SimulationRequest,
+    WorkBounds,
+    fixed_step_error,
     parse_request,
     parse_ship,
 )
@@ -61,18 +64,26 @@ def _exact(system: LinearSystem, man: Manoeuvre, output: OutputOptions) -> RunRe
 
 def _fixed(system: LinearSystem, man: Manoeuvre, req: SimulationRequest,
            exact: RunResult) -> RunResult:
-    dt, scheme = req.solver.dt_s, req.solver.scheme
+    solver = req.solver
+    if man.duration_s is None:
+        # The run's length is its own; the exact solution (already computed, milliseconds) says
+        # what it is, so the steps are counted before the first one is taken.
+        automatic = exact.metrics.get("duration_s") or 0.0
+        error = fixed_step_error(solver.dt_s, automatic, req.output.include_series, req.bounds,
+                                 automatic=True)
+        if error is not None:
+            raise InvalidRequest([error])
     if man.kind == "turning_circle":
-        return fixed_turning(system, man, dt, scheme)
+        return fixed_turning(system, man, solver)
     if man.kind == "zigzag":
-        return fixed_zigzag(system, man, dt, scheme)
+        return fixed_zigzag(system, man, solver)
     if man.kind == "initial_turning":
-        return fixed_initial_turning(system, man, dt, scheme)
+        return fixed_initial_turning(system, man, solver)
     if man.kind == "pullout":
         v0 = float(exact.columns["v_m_s"][0]) / system.speed_m_s
         r0 = float(exact.columns["r_deg_s"][0]) * math.pi / 180.0 / system.k
         t_end = exact.metrics["duration_s"] or 0.0
-        return fixed_pullout(system, man, dt, scheme, v0, r0, t_end)
+        return fixed_pullout(system, man, solver, v0, r0, t_end)
     return exact  # the spiral is a steady state: no time stepping involved
 
 
@@ -89,9 +100,11 @@ def _criteria(man: Manoeuvre, metrics: dict[str, float | None], ship: ShipPartic
     return []
 
 
-def simulate(request: dict[str, Any]) -> dict[str, Any]:
-    """Run one manoeuvre. Raises ``InvalidRequest`` (with field paths) for any bad input."""
-    req = parse_request(request)
+def simulate(request: dict[str, Any], bounds: WorkBounds = DEFAULT_BOUNDS) -> dict[str, Any]:
+    """Run one manoeuvre within ``bounds``. Raises ``InvalidRequest`` (with field paths) for any
+    bad input or any request for more work than the bounds allow, before doing that work."""
+    deadline.check()
+    req = parse_request(request, bounds)
     ship, man = req.ship, req.manoeuvre
     model = build_model(ship)
     system = _system(model, man.speed_m_s, ship.length_m)

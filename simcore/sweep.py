@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from . import __version__, limits
+from . import __version__, deadline, limits
 from .derivatives import build_model
 from .errors import InvalidRequest, field_error
 from .indices import model_block
@@ -34,6 +34,9 @@ from .trajectory import gauss_rule
 from .turning import turning_circle
 
 MAX_SWEEP_ANGLES = 20000
+# A rudder ramp breaks the proportionality, so each angle is a run of its own (~0.4 ms each):
+# far fewer of them, counted before the first.
+MAX_SWEEP_RAMP_ANGLES = 1000
 _HEADING_STEPS = 4  # panels of 90 deg heading
 _ORDER = 6  # 6-point rule: const (1.57)^12 < 1e-13 per panel
 _GRADED = (1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0)
@@ -92,6 +95,10 @@ def sweep(request: dict[str, Any], rudder_angles_deg: Sequence[float]) -> dict[s
     metrics = None
     if req.manoeuvre.rudder_rate_deg_s is None:
         metrics = _vectorised(system, angles)
+    elif angles.size > MAX_SWEEP_RAMP_ANGLES:
+        raise InvalidRequest([field_error(
+            ["rudder_angles_deg"], f"at most {MAX_SWEEP_RAMP_ANGLES} angles with a rudder rate "
+            f"(each is a run of its own; {MAX_SWEEP_ANGLES} with a step rudder)", "too_long")])
     if metrics is None:
         metrics = _one_by_one(system, req.manoeuvre, angles)
     return {
@@ -109,6 +116,7 @@ def _one_by_one(system: LinearSystem, man: Manoeuvre, angles: FloatArray) -> dic
 
     out = {k: np.full(angles.size, np.nan) for k in METRIC_NAMES}
     for i, a in enumerate(angles.tolist()):
+        deadline.check()
         m = Manoeuvre("turning_circle", man.speed_kn, a, man.rudder_rate_deg_s, None, 0.0, ())
         run = turning_circle(system, m, OutputOptions(include_series=False))
         for k in METRIC_NAMES:

@@ -11,6 +11,7 @@ from starlette.concurrency import run_in_threadpool
 
 from app.api.auth import RequiredToken, require_course, require_scope
 from app.api.problems import Problem
+from app.api.rate_limit import GradeRateLimit
 from app.api.responses import problems
 from app.api.simulations import IdempotencyKeyHeader, translate
 from app.deps import DbSession, SettingsDep
@@ -63,9 +64,11 @@ class GradeOut(BaseModel):
 
 
 @router.post("/grade", summary="Grade a submission by re-simulating", response_model=None,
-             responses={200: {"model": GradeOut}, **problems(400, 401, 403, 404, 413, 422, 503)})
-async def grade(body: GradeRequest, db: DbSession, token: RequiredToken, settings: SettingsDep,
-                idempotency_key: IdempotencyKeyHeader = None) -> JSONResponse:
+             responses={200: {"model": GradeOut},
+                        **problems(400, 401, 403, 404, 413, 422, 429, 503)})
+async def grade(_limit: GradeRateLimit, body: GradeRequest, db: DbSession, token: RequiredToken,
+                settings: SettingsDep, idempotency_key: IdempotencyKeyHeader = None
+                ) -> JSONResponse:
     require_scope(token, repo.SCOPE_GRADE)
     if body.course is not None:
         await run_in_threadpool(require_course, db, token, body.course)

@@ -9,7 +9,8 @@ from pydantic import BaseModel, ConfigDict
 
 from app.api.auth import ClientContext, ReaderContext
 from app.api.fastjson import FastJSONResponse
-from app.api.problems import Problem, validation_problem
+from app.api.problems import Problem
+from app.api.rate_limit import SimulationRateLimit
 from app.api.responses import problems
 from app.api.schemas import RunPage, SimulationRequest
 from app.services import simulations as service
@@ -60,8 +61,9 @@ def translate(exc: Exception) -> Problem | None:
              response_model=None,
              responses={201: {"model": SimulationResult,
                               "headers": {"Location": {"schema": {"type": "string"}}}},
-                        **problems(400, 401, 403, 413, 422, 503)})
-async def create_simulation(body: SimulationRequest, ctx: ClientContext,
+                        **problems(400, 401, 403, 413, 422, 429, 503)})
+async def create_simulation(_limit: SimulationRateLimit, body: SimulationRequest,
+                            ctx: ClientContext,
                             idempotency_key: IdempotencyKeyHeader = None) -> FastJSONResponse:
     db, client, settings = ctx.db, ctx.client, ctx.settings
     assert client is not None
@@ -69,9 +71,6 @@ async def create_simulation(body: SimulationRequest, ctx: ClientContext,
         created = await service.create_simulation_result(
             db, owner_id=client.owner.id, request=body.to_simcore(),
             course_id=client.course_id, idempotency_key=idempotency_key, settings=settings)
-    except service.RequestTooLarge as exc:
-        return validation_problem([{**e, "field": ".".join(map(str, e["loc"]))}
-                                   for e in exc.errors])
     except (IdempotencyMismatch, Overloaded, SimulationFailed) as exc:
         raise translate(exc) from exc  # type: ignore[misc]
     headers = {"Location": f"/api/v1/simulations/{created.run_id}"}

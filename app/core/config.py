@@ -81,6 +81,14 @@ class Settings(BaseSettings):
     sim_processes: int = Field(default=0, ge=0, le=64)
     # Simulations waiting for a worker beyond this are refused with 503 instead of queueing forever.
     sim_queue_limit: int = Field(default=256, ge=1)
+    # Fixed-step runs: at most this many steps (counted before the first; simcore's own cap).
+    max_fixed_steps: int = Field(default=50_000, ge=10, le=50_000)
+    # Per-identity rate limits (token, LTI launch owner, guest; client IP for anonymous callers):
+    # at most this many requests per window, then 429 + Retry-After. 0 turns a limit off.
+    # Shared by every process through Redis when redis_url is set, per process otherwise.
+    rate_limit_window_s: int = Field(default=60, ge=1, le=86_400)
+    rate_limit_simulations: int = Field(default=120, ge=0)
+    rate_limit_grades: int = Field(default=300, ge=0)
 
     @model_validator(mode="after")
     def _derive(self) -> Settings:

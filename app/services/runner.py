@@ -1,4 +1,4 @@
-"""Runs simcore off the event loop, with a bounded pool and a bounded queue.
+"""Runs simcore off the event loop, with a bounded pool, a bounded queue and a deadline.
 
 By default a thread pool of ``sim_workers`` threads runs ``simcore.simulate``: cheap, shared
 cache, nothing to start. With ``sim_processes > 0`` (``SHIPLAB_SIM_PROCESSES``) a pool of that
@@ -7,9 +7,16 @@ many processes runs it instead, so simulations no longer share the event loop's 
 with one uvicorn worker on several cores, pointless with ``--workers`` already filling them.
 
 At most ``sim_queue_limit`` simulations may wait; beyond that the caller gets ``Overloaded``
-(→ 503) instead of an ever-growing queue, and each run has a wall-clock timeout (→ 503) so a
-pathological input cannot hold a request open forever. The result cache lives in the serving
-process whatever the pool.
+(→ 503) instead of an ever-growing queue. Each call has a wall-clock timeout (→ 503), and the
+same instant is handed to the work as a ``simcore.deadline``: simcore's long loops check it and
+stop, so a timed-out run stops within a few milliseconds and frees its memory, in a thread as
+in a process. (A thread cannot be killed; killing and replacing a worker process would need a
+pool of our own and a ~0.3 s forkserver restart with numpy imports per timeout, while the
+cooperative deadline costs one clock read per 256 steps.) What one request may ask for is
+bounded before any work by ``simcore.WorkBounds`` from the settings.
+
+The result cache lives in the serving process whatever the pool, bounded by entries and by the
+series values it holds (a result is shared and read-only).
 """
 
 from __future__ import annotations
@@ -20,12 +27,17 @@ import json
 import logging
 import multiprocessing
 import threading
+import time
 from collections import OrderedDict
+from collections.abc import Hashable
 from concurrent.futures import Executor, ProcessPoolExecutor, ThreadPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
 import orjson
+
+from simcore.deadline import DeadlineExceeded, until
+from simcore.request import DEFAULT_BOUNDS, WorkBounds
 
 log = logging.getLogger("shiplab.runner")
 
@@ -45,10 +57,11 @@ def _warm_up() -> None:
 
 class SimRunner:
     def __init__(self, workers: int, queue_limit: int, timeout_s: float,
-                 processes: int = 0) -> None:
+                 processes: int = 0, bounds: WorkBounds = DEFAULT_BOUNDS) -> None:
         self.processes = processes
         self.workers = workers
         self.timeout_s = timeout_s
+        self.bounds = bounds
         self._pool_lock = threading.Lock()
         self._slots = threading.BoundedSemaphore((processes or workers) + queue_limit)
         self._pool = self._new_pool()
@@ -63,19 +76,23 @@ class SimRunner:
 
     async def simulate(self, request: dict[str, Any], key: str | None = None) -> dict[str, Any]:
         """simcore.simulate through the result cache (looked up here, on the loop: µs)."""
-        key = key or request_key(request)
-        found = CACHE.get(key)
+        # The bounds are part of the key: a result is valid only under the bounds it was made in.
+        cache_key = (key or request_key(request), self.bounds)
+        found = CACHE.get(cache_key)
         if found is None:
-            found = await self.call(_simulate, request)
-            CACHE.put(key, found)
+            found = await self.call(_simulate, request, self.bounds)
+            CACHE.put(cache_key, found)
         return found
 
     async def call(self, fn: Any, *args: Any) -> Any:
-        """``fn(*args)`` in the pool (picklable arguments when the pool is processes)."""
+        """``fn(*args)`` in the pool (picklable arguments when the pool is processes), stopped
+        at the timeout: the caller gets ``Overloaded`` and simcore's loops stop at the same
+        deadline."""
         if not self._slots.acquire(blocking=False):
             raise Overloaded("too many simulations in progress; retry shortly")
+        deadline_at = time.monotonic() + self.timeout_s
         try:
-            future = self._submit(fn, *args)
+            future = self._submit(_until, deadline_at, fn, *args)
         except BaseException:
             self._slots.release()
             raise
@@ -83,7 +100,8 @@ class SimRunner:
         future.add_done_callback(lambda _f: self._slots.release())
         try:
             return await asyncio.wait_for(asyncio.shield(future), self.timeout_s)
-        except TimeoutError:
+        except (TimeoutError, DeadlineExceeded):
+            # DeadlineExceeded: the work noticed the deadline a moment before the wait did.
             raise Overloaded(f"the simulation took longer than {self.timeout_s:g} s") from None
         except BrokenProcessPool:
             # A child died (killed for memory, say): every pending call fails with this. Start
@@ -118,39 +136,62 @@ def request_key(request: dict[str, Any]) -> str:
 class ResultCache:
     """Small LRU of simulate() results by canonical request: simcore is deterministic, and the
     same request comes back often (every learner starts from the preset; GET regenerates the
-    series of a stored run). Results are shared: treat them as read-only."""
+    series of a stored run). Results are shared: treat them as read-only.
 
-    def __init__(self, size: int) -> None:
+    Bounded by entries and by the series values held: a default result holds 7 x 241 values,
+    the largest allowed one 7 x 5,000, so an entry count alone would let distinct large
+    requests pin hundreds of MB."""
+
+    def __init__(self, size: int, max_values: int = 1_000_000) -> None:
         self.size = size
-        self._items: OrderedDict[str, dict[str, Any]] = OrderedDict()
+        self.max_values = max_values
+        self.values = 0
+        self._items: OrderedDict[Hashable, tuple[dict[str, Any], int]] = OrderedDict()
         self._lock = threading.Lock()
 
-    def get(self, key: str) -> dict[str, Any] | None:
+    def get(self, key: Hashable) -> dict[str, Any] | None:
         with self._lock:
             found = self._items.get(key)
             if found is not None:
                 self._items.move_to_end(key)
-            return found
+                return found[0]
+            return None
 
-    def put(self, key: str, value: dict[str, Any]) -> None:
-        if self.size <= 0:
+    def put(self, key: Hashable, value: dict[str, Any]) -> None:
+        weight = _series_values(value)
+        if self.size <= 0 or weight > self.max_values:
             return
         with self._lock:
-            self._items[key] = value
-            self._items.move_to_end(key)
-            while len(self._items) > self.size:
-                self._items.popitem(last=False)
+            old = self._items.pop(key, None)
+            if old is not None:
+                self.values -= old[1]
+            self._items[key] = (value, weight)
+            self.values += weight
+            while len(self._items) > self.size or self.values > self.max_values:
+                _, (_, dropped) = self._items.popitem(last=False)
+                self.values -= dropped
+
+
+def _series_values(result: dict[str, Any]) -> int:
+    series = result.get("series") or {}
+    return 1 + sum(len(column) for column in series.values() if isinstance(column, list))
 
 
 CACHE = ResultCache(size=512)
 
 
-def _simulate(request: dict[str, Any]) -> dict[str, Any]:
+def _until(deadline_at: float, fn: Any, *args: Any) -> Any:
+    """``fn(*args)`` with simcore's deadline set (module level: picklable for the process pool)."""
+    with until(deadline_at):
+        return fn(*args)
+
+
+def _simulate(request: dict[str, Any], bounds: WorkBounds) -> dict[str, Any]:
     import simcore
 
     try:
-        return simcore.simulate(request)
-    except simcore.InvalidRequest:
+        return simcore.simulate(request, bounds)
+    except (simcore.InvalidRequest, DeadlineExceeded):
         raise
     except Exception as exc:  # noqa: BLE001 - numerical failure for a client's input, not a 500
         log.exception("simcore failed on a validated request: %.2000s",
@@ -158,21 +199,30 @@ def _simulate(request: dict[str, Any]) -> dict[str, Any]:
         raise SimulationFailed(f"{type(exc).__name__}: {exc}") from exc
 
 
-_runners: dict[tuple[int, int, float, int], SimRunner] = {}
+_runners: dict[tuple[int, int, float, int, WorkBounds], SimRunner] = {}
 _lock = threading.Lock()
 
 
 def get_runner(workers: int, queue_limit: int, timeout_s: float,
-               processes: int = 0) -> SimRunner:
-    key = (workers, queue_limit, timeout_s, processes)
+               processes: int = 0, bounds: WorkBounds = DEFAULT_BOUNDS) -> SimRunner:
+    key = (workers, queue_limit, timeout_s, processes, bounds)
     with _lock:
         runner = _runners.get(key)
         if runner is None:
-            runner = _runners[key] = SimRunner(workers, queue_limit, timeout_s, processes)
+            runner = _runners[key] = SimRunner(workers, queue_limit, timeout_s, processes, bounds)
         return runner
 
 
+def work_bounds(settings: Any) -> WorkBounds:
+    """simcore's per-request bounds as this deployment sets them (``max_*`` settings)."""
+    return WorkBounds(max_duration_s=settings.max_duration_s,
+                      max_series_points=settings.max_series_points,
+                      max_fixed_steps=settings.max_fixed_steps,
+                      min_series_dt_s=settings.min_series_dt_s)
+
+
 def runner_for(settings: Any) -> SimRunner:
-    """The runner the settings describe (``sim_*``), shared by every request of the process."""
+    """The runner the settings describe (``sim_*``, ``max_*``), shared by every request of the
+    process."""
     return get_runner(settings.sim_workers, settings.sim_queue_limit, settings.sim_timeout_s,
-                      settings.sim_processes)
+                      settings.sim_processes, work_bounds(settings))

@@ -37,14 +37,6 @@ ENDPOINT_SIMULATIONS = "POST /api/v1/simulations"
 MAX_PAGE = 100
 
 
-class RequestTooLarge(Exception):
-    """The request asks for more work or data than the per-request bounds allow."""
-
-    def __init__(self, errors: list[dict[str, Any]]) -> None:
-        super().__init__("; ".join(e["msg"] for e in errors))
-        self.errors = errors
-
-
 @dataclass(frozen=True)
 class CreatedRun:
     run_id: int
@@ -54,38 +46,6 @@ class CreatedRun:
 
 def canonical_hash(payload: Any) -> str:
     return request_key(payload)
-
-
-def check_bounds(request: dict[str, Any], settings: Settings) -> None:
-    """Per-request work bounds that depend on deployment settings (not on physics)."""
-    errors: list[dict[str, Any]] = []
-    manoeuvre = request.get("manoeuvre") or {}
-    duration = manoeuvre.get("duration_s")
-    if isinstance(duration, int | float) and duration > settings.max_duration_s:
-        errors.append({"loc": ["manoeuvre", "duration_s"], "type": "too_long",
-                       "msg": f"at most {settings.max_duration_s:g} s on this server"})
-    series_dt = (request.get("output") or {}).get("series_dt_s")
-    if isinstance(series_dt, int | float) and series_dt < settings.min_series_dt_s:
-        errors.append({"loc": ["output", "series_dt_s"], "type": "too_small",
-                       "msg": f"at least {settings.min_series_dt_s:g} s on this server"})
-    if isinstance(duration, int | float) and isinstance(series_dt, int | float) and series_dt > 0:
-        points = duration / series_dt + 1
-        if points > settings.max_series_points:
-            errors.append({"loc": ["output", "series_dt_s"], "type": "too_many_points",
-                           "msg": f"{points:.0f} series points requested; at most "
-                                  f"{settings.max_series_points}: use a larger series_dt_s"})
-    if errors:
-        raise RequestTooLarge(errors)
-
-
-def check_series_length(response: dict[str, Any], settings: Settings) -> None:
-    series = response.get("series") or {}
-    points = len(series.get("t_s") or [])
-    if points > settings.max_series_points:
-        raise RequestTooLarge([{
-            "loc": ["output", "series_dt_s"], "type": "too_many_points",
-            "msg": f"the run produced {points} series points; at most "
-                   f"{settings.max_series_points}: use a larger series_dt_s"}])
 
 
 def iso_utc(moment: datetime) -> str:
@@ -176,10 +136,9 @@ async def create_simulation_result(
         if first is not None:
             regenerated = await runner.simulate(first.request)
             return CreatedRun(first.id, _run_body(first, regenerated), replayed=True)
-    check_bounds(request, settings)
-    # A cache hit needs no worker thread at all.
+    # The work bounds (settings max_*) are checked by simcore before it does any work; a
+    # cache hit needs no worker thread at all.
     response = await runner.simulate(request, request_hash)
-    check_series_length(response, settings)
     writer = get_writer(str(settings.database_url))
     try:
         run = await writer.submit(functools.partial(
@@ -201,7 +160,8 @@ async def create_simulation(
     db: Session, *, owner_id: int, request: dict[str, Any], course_id: int | None = None,
     idempotency_key: str | None = None,
 ) -> dict[str, Any]:
-    """Simulate, commit the run, return ``{"id": …, **response}``. Raises InvalidRequest."""
+    """Simulate, commit the run, return ``{"id": …, **response}``. Raises InvalidRequest (also
+    for a request beyond the work bounds)."""
     created = await create_simulation_result(db, owner_id=owner_id, request=request,
                                              course_id=course_id, idempotency_key=idempotency_key)
     return created.body

@@ -13,8 +13,10 @@ from fastapi import APIRouter, Request
 from fastapi.responses import HTMLResponse, RedirectResponse
 
 import simcore
-from app.deps import CurrentOwner, DbSession, OptionalOwner
+from app.api.rate_limit import retry_after
+from app.deps import DbSession, OptionalOwner, get_current_owner
 from app.services import simulations
+from app.services.rate_limit import SIMULATIONS
 from app.services.runner import Overloaded, SimulationFailed
 from app.web import forms
 from app.web.fields import all_fields, form_groups, kind_defaults
@@ -109,18 +111,30 @@ async def lab_estimate(request: Request) -> HTMLResponse:
     return render_lab(request, state, status_code=200 if not state.has_errors else 422)
 
 
+def _rate_limited(request: Request, state: forms.FormState, wait_s: int) -> HTMLResponse:
+    state.add_error(None, _("You have started many runs in a short time. Your input is kept: "
+                            "press Run again in %(s)s s.") % {"s": wait_s})
+    response = render_lab(request, state, status_code=429)
+    response.headers["Retry-After"] = str(wait_s)
+    return response
+
+
 @router.post("/runs", response_class=HTMLResponse, response_model=None)
-async def create_run(
-    request: Request, db: DbSession, owner: CurrentOwner
-) -> HTMLResponse | RedirectResponse:
+async def create_run(request: Request, db: DbSession) -> HTMLResponse | RedirectResponse:
+    # Counted before the owner is resolved: a visitor without a session counts against its
+    # address, and a refused request creates no guest.
+    wait_s = await retry_after(request, SIMULATIONS)
     form = {k: str(v) for k, v in (await request.form()).items()}
     sim_request, state = forms.parse_form(form)
+    if wait_s is not None:
+        return _rate_limited(request, state, wait_s)
     if sim_request is None:
         return render_lab(request, state, status_code=422)
+    owner = await get_current_owner(request, db)
     try:
         run = await simulations.create_simulation(
             db, owner_id=owner.id, request=sim_request, course_id=_course_id(request, owner))
-    except (simcore.InvalidRequest, simulations.RequestTooLarge) as exc:
+    except simcore.InvalidRequest as exc:
         forms.apply_errors(state, exc.errors)
         return render_lab(request, state, status_code=422)
     except Overloaded:

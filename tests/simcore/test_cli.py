@@ -68,3 +68,17 @@ def test_not_json_and_missing_file() -> None:
     assert proc.returncode == 2 and "not valid JSON" in proc.stderr
     proc = run("--input", "/nonexistent/req.json")
     assert proc.returncode == 2 and "cannot read" in proc.stderr
+
+
+def test_too_many_fixed_steps_are_refused_before_running() -> None:
+    request = {"ship": {"preset": "paper-table1"},
+               "manoeuvre": {"kind": "zigzag", "speed_kn": 25, "rudder_deg": 10,
+                             "heading_deg": 10, "duration_s": 7200},
+               "solver": {"method": "fixed_step", "dt_s": 0.0145, "scheme": "rk4"}}
+    import time
+
+    started = time.monotonic()
+    result = run(stdin=json.dumps(request))
+    assert result.returncode == 2
+    assert "solver.dt_s" in result.stderr and "at least 0.36 s" in result.stderr
+    assert time.monotonic() - started < 5.0  # the interpreter start; the steps took 7 s

@@ -157,3 +157,69 @@ def test_series_spacing_too_fine_for_an_open_ended_run_names_the_field() -> None
     (error,) = caught.value.errors
     assert error["loc"] == ["output", "series_dt_s"]
     assert error["type"] == "too_many_points"
+
+
+# The request of issue 8: 500 bytes that cost 7.6 s of CPU and 175 MB before being refused.
+HEAVY_FIXED_STEP: dict[str, Any] = {
+    "ship": {"preset": "paper-table1"},
+    "manoeuvre": {"kind": "zigzag", "speed_kn": 25, "rudder_deg": 10, "heading_deg": 10,
+                  "duration_s": 7200},
+    "solver": {"method": "fixed_step", "dt_s": 0.0145, "scheme": "rk4"},
+}
+
+
+def refused_quickly(request: dict[str, Any],
+                    bounds: simcore.WorkBounds | None = None) -> dict[str, Any]:
+    """The single error of a refused request, which must cost no simulating (< 50 ms CPU)."""
+    import time
+
+    started = time.process_time()
+    with pytest.raises(simcore.InvalidRequest) as info:
+        simcore.simulate(request, bounds or simcore.WorkBounds())
+    assert time.process_time() - started < 0.05, "refused only after doing the work"
+    (error,) = info.value.errors
+    return error
+
+
+@pytest.mark.parametrize("include_series", [True, False])
+def test_fixed_steps_are_counted_before_the_first_step(include_series: bool) -> None:
+    request = {**HEAVY_FIXED_STEP, "output": {"include_series": include_series}}
+    error = refused_quickly(request)
+    assert error["loc"] == ["solver", "dt_s"] and error["type"] == "too_many_steps"
+    # 7200 / 0.0145 steps; the limit; the smallest step allowed for this duration.
+    assert "496552 steps over duration_s = 7200 s" in error["msg"]
+    budget = 50000 if not include_series else 20000
+    assert f"at most {budget} steps" in error["msg"]
+    assert f"at least {7200 / budget:.3g} s" in error["msg"]
+
+
+def test_fixed_steps_of_an_automatic_duration_are_counted_from_the_exact_run() -> None:
+    # Issue 9: a dt of 1e-9 s with duration_s null stepped 500,000 times (7 s) before refusing.
+    request = copy.deepcopy(BASE)
+    request["solver"] = {"method": "fixed_step", "dt_s": 1e-9}
+    error = refused_quickly(request)
+    assert error["loc"] == ["solver", "dt_s"] and error["type"] == "too_many_steps"
+    exact = simcore.simulate(BASE)["metrics"]["duration_s"]
+    assert f"automatic duration of this manoeuvre = {exact:g} s" in error["msg"]
+    assert f"at least {exact / 20000:.3g} s" in error["msg"]
+
+
+def test_server_bounds_tighten_steps_points_and_duration() -> None:
+    bounds = simcore.WorkBounds(max_duration_s=7200, max_series_points=5000,
+                                max_fixed_steps=50_000, min_series_dt_s=0.01)
+    request = {**HEAVY_FIXED_STEP, "solver": {"method": "fixed_step", "dt_s": 1.0}}
+    # 7200 steps: too many series points (5000) with the series, fine without it.
+    error = refused_quickly(request, bounds)
+    assert "at most 4999 steps when the series is included" in error["msg"]
+    assert "at least 1.44 s" in error["msg"]
+    without = {**request, "output": {"include_series": False}}
+    assert simcore.simulate(without, bounds)["metrics"]["steps"] == 7200
+    at_limit = {**request, "solver": {"method": "fixed_step", "dt_s": 1.45}}
+    assert len(simcore.simulate(at_limit, bounds)["series"]["t_s"]) <= 5000
+    longer = with_change(["manoeuvre", "duration_s"], 9000)
+    assert refused_quickly(longer, bounds)["loc"] == ["manoeuvre", "duration_s"]
+    dense = with_change(["output", "series_dt_s"], 0.005)
+    assert refused_quickly(dense, bounds)["type"] == "too_small"
+    # An automatic duration's point count is known only after solving: refused before sampling.
+    spaced = with_change(["output", "series_dt_s"], 0.01)  # 5342 points over 53.4 s
+    assert refused_quickly(spaced, bounds)["type"] == "too_many_points"

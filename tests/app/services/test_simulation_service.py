@@ -11,6 +11,7 @@ import pytest
 from sqlalchemy import text
 from sqlalchemy.orm import Session
 
+import simcore
 from app.core.config import Settings
 from app.services import simulations as service
 from app.services.runner import Overloaded, SimRunner
@@ -60,20 +61,25 @@ def test_a_stored_run_is_at_most_2_kb(env: tuple[Session, Settings]) -> None:
 
 
 def test_bounds_refuse_long_runs_and_dense_series(env: tuple[Session, Settings]) -> None:
-    _, settings = env
+    """The server's bounds (settings max_*) reach simcore's validation: refused, nothing run."""
+    db, settings = env
+    owner = repo.create_guest_owner(db)
+
+    def refused(request: dict[str, object]) -> dict[str, object]:
+        with pytest.raises(simcore.InvalidRequest) as info:
+            asyncio.run(service.create_simulation_result(db, owner_id=owner.id, request=request,
+                                                         settings=settings))
+        return info.value.errors[0]
+
     long_run = {**REQUESTS[0], "manoeuvre": {**REQUESTS[0]["manoeuvre"], "duration_s": 9000}}
-    with pytest.raises(service.RequestTooLarge) as info:
-        service.check_bounds(long_run, settings)
-    assert info.value.errors[0]["loc"] == ["manoeuvre", "duration_s"]
+    assert refused(long_run)["loc"] == ["manoeuvre", "duration_s"]
     dense = {**REQUESTS[0], "manoeuvre": {**REQUESTS[0]["manoeuvre"], "duration_s": 100},
-             "output": {"series_dt_s": 0.001}}
-    with pytest.raises(service.RequestTooLarge):
-        service.check_bounds(dense, settings)
+             "output": {"series_dt_s": 0.011}}
+    assert refused(dense)["type"] == "too_many_points"
     # Without a duration the point count is unknown up front: a tiny spacing is refused as such.
     tiny = {**REQUESTS[0], "output": {"series_dt_s": 5e-324}}
-    with pytest.raises(service.RequestTooLarge) as info:
-        service.check_bounds(tiny, settings)
-    assert info.value.errors[0]["type"] == "too_small"
+    assert refused(tiny)["type"] == "too_small"
+    assert db.execute(text("SELECT COUNT(*) FROM runs")).scalar_one() == 0
 
 
 def test_cursor_round_trip_and_garbage() -> None:

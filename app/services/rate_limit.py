@@ -1,0 +1,139 @@
+"""Fixed-window request counters per identity: in this process, or shared through Redis.
+
+``RateLimiter.hit(action, identity)`` counts one request and returns None while the identity is
+within ``limit`` requests per ``window_s``, else the seconds until its window ends (the
+``Retry-After``). A window starts at an identity's first request and lasts ``window_s``; it
+needs no synchronised clocks between replicas.
+
+With ``SHIPLAB_REDIS_URL`` every process and replica shares one counter per identity: a Lua
+script does INCR and, on the first hit, EXPIRE atomically, so a counter can never be left
+without its expiry. If Redis cannot be reached the limiter falls back to this process's
+counters (and logs it) rather than refusing every request or letting every request through.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import logging
+import math
+import threading
+import time
+import weakref
+from dataclasses import dataclass
+from typing import Any
+
+log = logging.getLogger("shiplab.rate_limit")
+
+REDIS_PREFIX = "shiplab:rate:"
+# KEYS[1] = counter, ARGV[1] = window in ms. Returns {count, ms left in the window}.
+_HIT_SCRIPT = """
+local count = redis.call('INCR', KEYS[1])
+if count == 1 then redis.call('PEXPIRE', KEYS[1], ARGV[1]) end
+local left = redis.call('PTTL', KEYS[1])
+if left < 0 then redis.call('PEXPIRE', KEYS[1], ARGV[1]); left = tonumber(ARGV[1]) end
+return {count, left}
+"""
+# Local counters are pruned of ended windows once there are this many.
+_PRUNE_AT = 10_000
+
+
+@dataclass(frozen=True)
+class Limit:
+    limit: int  # requests per window; 0 = unlimited
+    window_s: int
+
+
+class LocalCounters:
+    """In-process fixed windows: identity -> (window end, count)."""
+
+    def __init__(self) -> None:
+        self._windows: dict[str, tuple[float, int]] = {}
+        self._lock = threading.Lock()
+
+    def hit(self, key: str, window_s: int) -> tuple[int, float]:
+        now = time.monotonic()
+        with self._lock:
+            end, count = self._windows.get(key, (0.0, 0))
+            if end <= now:
+                end, count = now + window_s, 0
+            count += 1
+            self._windows[key] = (end, count)
+            if len(self._windows) > _PRUNE_AT:
+                self._windows = {k: v for k, v in self._windows.items() if v[0] > now}
+        return count, end - now
+
+
+class RedisCounters:
+    """The same windows in Redis, one async client per event loop (redis.asyncio binds to it)."""
+
+    def __init__(self, url: str) -> None:
+        self.url = url
+        self._clients: weakref.WeakKeyDictionary[asyncio.AbstractEventLoop, Any] = (
+            weakref.WeakKeyDictionary())
+
+    def _client(self) -> Any:
+        import redis.asyncio as redis_asyncio
+
+        loop = asyncio.get_running_loop()
+        client = self._clients.get(loop)
+        if client is None:
+            client = redis_asyncio.Redis.from_url(self.url, socket_timeout=1.0,
+                                                  socket_connect_timeout=1.0)
+            client.hit_script = client.register_script(_HIT_SCRIPT)
+            self._clients[loop] = client
+        return client
+
+    async def hit(self, key: str, window_s: int) -> tuple[int, float]:
+        client = self._client()
+        count, left_ms = await client.hit_script(keys=[REDIS_PREFIX + key],
+                                                 args=[window_s * 1000])
+        return int(count), int(left_ms) / 1000.0
+
+
+class RateLimiter:
+    def __init__(self, limits: dict[str, Limit], redis_url: str | None = None) -> None:
+        self.limits = limits
+        self.local = LocalCounters()
+        self.redis = RedisCounters(redis_url) if redis_url else None
+
+    async def hit(self, action: str, identity: str) -> int | None:
+        """Count a request; None if allowed, else whole seconds to wait (at least 1)."""
+        rule = self.limits.get(action)
+        if rule is None or rule.limit <= 0:
+            return None
+        key = f"{action}:{identity}"
+        count, left_s = await self._count(key, rule.window_s)
+        if count <= rule.limit:
+            return None
+        return max(1, math.ceil(left_s))
+
+    async def _count(self, key: str, window_s: int) -> tuple[int, float]:
+        if self.redis is not None:
+            try:
+                return await self.redis.hit(key, window_s)
+            except Exception as exc:  # noqa: BLE001 - any Redis failure: degrade, never 500
+                log.warning("rate limit counter in Redis unavailable (%s); counting in process",
+                            exc)
+        return self.local.hit(key, window_s)
+
+
+SIMULATIONS = "simulations"
+GRADES = "grades"
+
+_limiters: dict[tuple[Any, ...], RateLimiter] = {}
+_lock = threading.Lock()
+
+
+def limiter_for(settings: Any) -> RateLimiter:
+    """The limiter the settings describe (``rate_limit_*``, ``redis_url``), one per process."""
+    window = settings.rate_limit_window_s
+    key = (settings.redis_url, window, settings.rate_limit_simulations,
+           settings.rate_limit_grades)
+    with _lock:
+        limiter = _limiters.get(key)
+        if limiter is None:
+            limiter = _limiters[key] = RateLimiter(
+                {SIMULATIONS: Limit(settings.rate_limit_simulations, window),
+                 GRADES: Limit(settings.rate_limit_grades, window)},
+                settings.redis_url)
+        return limiter
