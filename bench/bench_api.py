@@ -236,7 +236,9 @@ def main() -> int:
                ("  same, all distinct requests", "POST", "/api/v1/simulations", varied)]
     with contextlib.ExitStack() as stack:
         tmp = stack.enter_context(tempfile.TemporaryDirectory())
-        env = {}
+        # Load from 64 clients on one address: lift the per-identity rate limits (their
+        # defaults would answer most of this load with 429), or the bench measures refusals.
+        env = {"SHIPLAB_RATE_LIMIT_SIMULATIONS": "0", "SHIPLAB_RATE_LIMIT_GRADES": "0"}
         if args.postgres:
             from tests.support.postgres import temporary_database
 
