@@ -36,6 +36,7 @@ _TEXT = {
     409: "conflicting request",
     413: "request body too large",
     422: "invalid request: `errors` lists each field path",
+    429: "too many requests from this caller (token, session or address): wait `Retry-After` s",
     503: "too many simulations in progress, or the run took too long",
 }
 

@@ -8,7 +8,9 @@ needs no synchronised clocks between replicas.
 With ``SHIPLAB_REDIS_URL`` every process and replica shares one counter per identity: a Lua
 script does INCR and, on the first hit, EXPIRE atomically, so a counter can never be left
 without its expiry. If Redis cannot be reached the limiter falls back to this process's
-counters (and logs it) rather than refusing every request or letting every request through.
+counters (and logs it) rather than refusing every request or letting every request through, and
+leaves Redis alone for ``REDIS_RETRY_S`` so an outage does not add a connect timeout to every
+request.
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ return {count, left}
 """
 # Local counters are pruned of ended windows once there are this many.
 _PRUNE_AT = 10_000
+REDIS_RETRY_S = 5.0
 
 
 @dataclass(frozen=True)
@@ -95,6 +98,7 @@ class RateLimiter:
         self.limits = limits
         self.local = LocalCounters()
         self.redis = RedisCounters(redis_url) if redis_url else None
+        self._redis_down_until = 0.0
 
     async def hit(self, action: str, identity: str) -> int | None:
         """Count a request; None if allowed, else whole seconds to wait (at least 1)."""
@@ -108,12 +112,13 @@ class RateLimiter:
         return max(1, math.ceil(left_s))
 
     async def _count(self, key: str, window_s: int) -> tuple[int, float]:
-        if self.redis is not None:
+        if self.redis is not None and time.monotonic() >= self._redis_down_until:
             try:
                 return await self.redis.hit(key, window_s)
             except Exception as exc:  # noqa: BLE001 - any Redis failure: degrade, never 500
-                log.warning("rate limit counter in Redis unavailable (%s); counting in process",
-                            exc)
+                self._redis_down_until = time.monotonic() + REDIS_RETRY_S
+                log.warning("rate limit counters in Redis unavailable (%s); counting in this "
+                            "process for %g s", exc, REDIS_RETRY_S)
         return self.local.hit(key, window_s)
 
 

@@ -137,3 +137,27 @@ def test_two_servers_sharing_redis_share_the_limit(
     # Each server has seen at most two: only a shared count refuses the fourth, on either.
     assert_limited(post[1](turn(24)))
     assert_limited(post[0](turn(25)))
+
+
+def test_an_unreachable_redis_degrades_to_counting_in_process(tmp_path: Path) -> None:
+    """Redis down: still limited (in this process), no 500, and no connect timeout per request."""
+    import socket
+    import time
+
+    with socket.socket() as probe:  # a port with nothing listening
+        probe.bind(("127.0.0.1", 0))
+        dead = f"redis://127.0.0.1:{probe.getsockname()[1]}/0"
+    server = LiveServer(data_dir=tmp_path / "var",
+                        env={**LIMITS, "SHIPLAB_REDIS_URL": dead}).start()
+    try:
+        token = make_token(server, "RL-DOWN", "down", scopes=("simulate",))
+        url = f"{server.url}/api/v1/simulations"
+        started = time.monotonic()
+        codes = [httpx.post(url, json=turn(21 + i), headers=bearer(token)).status_code
+                 for i in range(3)]
+        assert codes == [201] * 3
+        assert_limited(httpx.post(url, json=turn(), headers=bearer(token)))
+        assert time.monotonic() - started < 3.0
+        assert "counting in this process" in server.log()
+    finally:
+        server.stop()
