@@ -71,25 +71,23 @@ class RedisCounters:
 
     def __init__(self, url: str) -> None:
         self.url = url
-        self._clients: weakref.WeakKeyDictionary[asyncio.AbstractEventLoop, Any] = (
+        self._scripts: weakref.WeakKeyDictionary[asyncio.AbstractEventLoop, Any] = (
             weakref.WeakKeyDictionary())
 
-    def _client(self) -> Any:
+    def _script(self) -> Any:
+        """The hit script on this loop's client (registered once: EVALSHA, EVAL on a miss)."""
         import redis.asyncio as redis_asyncio
 
         loop = asyncio.get_running_loop()
-        client = self._clients.get(loop)
-        if client is None:
+        script = self._scripts.get(loop)
+        if script is None:
             client = redis_asyncio.Redis.from_url(self.url, socket_timeout=1.0,
                                                   socket_connect_timeout=1.0)
-            client.hit_script = client.register_script(_HIT_SCRIPT)
-            self._clients[loop] = client
-        return client
+            script = self._scripts[loop] = client.register_script(_HIT_SCRIPT)
+        return script
 
     async def hit(self, key: str, window_s: int) -> tuple[int, float]:
-        client = self._client()
-        count, left_ms = await client.hit_script(keys=[REDIS_PREFIX + key],
-                                                 args=[window_s * 1000])
+        count, left_ms = await self._script()(keys=[REDIS_PREFIX + key], args=[window_s * 1000])
         return int(count), int(left_ms) / 1000.0
 
 
