@@ -11,9 +11,10 @@ At most ``sim_queue_limit`` simulations may wait; beyond that the caller gets ``
 same instant is handed to the work as a ``simcore.deadline``: simcore's long loops check it and
 stop, so a timed-out run stops within a few milliseconds and frees its memory, in a thread as
 in a process. (A thread cannot be killed; killing and replacing a worker process would need a
-pool of our own and a ~0.3 s forkserver restart with numpy imports per timeout, while the
-cooperative deadline costs one clock read per 256 steps.) What one request may ask for is
-bounded before any work by ``simcore.WorkBounds`` from the settings.
+pool of our own and a forkserver restart with numpy imports per timeout, 0.2-0.8 s measured on
+the 2-core test machine, while the cooperative deadline costs one clock read per 256 steps.)
+What one request may ask for is bounded before any work by ``simcore.WorkBounds`` from the
+settings.
 
 The result cache lives in the serving process whatever the pool, bounded by entries and by the
 series values it holds (a result is shared and read-only).
