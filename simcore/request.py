@@ -379,7 +379,7 @@ def _check_work_bounds(m: Manoeuvre, s: SolverOptions, o: OutputOptions, bounds:
     if o.series_dt_s is not None and m.duration_s is not None and not fixed:
         points = m.duration_s / o.series_dt_s + 1
         if points > bounds.max_series_points:
-            shortest = m.duration_s / (bounds.max_series_points - 1)
+            shortest = round_up(m.duration_s / (bounds.max_series_points - 1))
             errs.add(["output", "series_dt_s"],
                      f"series_dt_s = {_fmt(o.series_dt_s)} s gives {points:.0f} points over "
                      f"duration_s = {_fmt(m.duration_s)} s; at most "
@@ -393,6 +393,12 @@ def _check_work_bounds(m: Manoeuvre, s: SolverOptions, o: OutputOptions, bounds:
         if error is not None:
             errs.items.append(error)
     return solver, OutputOptions(o.series_dt_s, o.include_series, bounds.max_series_points)
+
+
+def round_up(x: float, digits: int = 3) -> float:
+    """``x`` rounded up to ``digits`` significant digits (1.44029 -> 1.45)."""
+    scale = 10.0 ** (math.floor(math.log10(x)) - digits + 1)
+    return math.ceil(x / scale - 1e-9) * scale
 
 
 def fixed_step_count(duration_s: float, dt_s: float) -> int:
@@ -416,7 +422,8 @@ def fixed_step_error(dt_s: float, duration_s: float, include_series: bool, bound
     steps = fixed_step_count(duration_s, dt_s)
     if steps <= budget:
         return None
-    smallest = duration_s / budget
+    # Rounded up, so that the step the message suggests is one this count admits.
+    smallest = round_up(duration_s / max(budget - 1, 1))
     which = "the automatic duration of this manoeuvre" if automatic else "duration_s"
     why = f"at most {budget} steps"
     if include_series and budget < bounds.max_fixed_steps:

@@ -10,7 +10,7 @@ import numpy as np
 from . import limits
 from .errors import InvalidRequest, field_error
 from .linear import FloatArray
-from .request import OutputOptions
+from .request import OutputOptions, round_up
 
 
 def sample_times(t_end: float, output: OutputOptions) -> FloatArray:
@@ -28,7 +28,7 @@ def sample_times(t_end: float, output: OutputOptions) -> FloatArray:
     if intervals + 1 > output.max_points:
         # Only known once the run's length is: with duration_s null the request check could not
         # count the points. Refuse rather than silently change the spacing the student asked for.
-        shortest = t_end / (output.max_points - 1)
+        shortest = round_up(t_end / (output.max_points - 1))
         raise InvalidRequest([field_error(
             ["output", "series_dt_s"],
             f"series_dt_s = {output.series_dt_s:g} s gives {intervals + 1:.3g} points over this "

@@ -80,5 +80,5 @@ def test_too_many_fixed_steps_are_refused_before_running() -> None:
     started = time.monotonic()
     result = run(stdin=json.dumps(request))
     assert result.returncode == 2
-    assert "solver.dt_s" in result.stderr and "at least 0.36 s" in result.stderr
+    assert "solver.dt_s" in result.stderr and "at least 0.361 s" in result.stderr
     assert time.monotonic() - started < 5.0  # the interpreter start; the steps took 7 s

@@ -181,6 +181,14 @@ def refused_quickly(request: dict[str, Any],
     return error
 
 
+def suggested_dt(message: str) -> float:
+    import re
+
+    found = re.search(r"dt_s of at least ([0-9.e+-]+) s", message)
+    assert found, message
+    return float(found.group(1))
+
+
 @pytest.mark.parametrize("include_series", [True, False])
 def test_fixed_steps_are_counted_before_the_first_step(include_series: bool) -> None:
     request = {**HEAVY_FIXED_STEP, "output": {"include_series": include_series}}
@@ -190,7 +198,11 @@ def test_fixed_steps_are_counted_before_the_first_step(include_series: bool) -> 
     assert "496552 steps over duration_s = 7200 s" in error["msg"]
     budget = 50000 if not include_series else 20000
     assert f"at most {budget} steps" in error["msg"]
-    assert f"at least {7200 / budget:.3g} s" in error["msg"]
+    smallest = suggested_dt(error["msg"])
+    assert 7200 / budget < smallest <= 1.01 * 7200 / budget
+    # The suggested step is accepted and stays within the limit.
+    run = simcore.simulate({**request, "solver": {**request["solver"], "dt_s": smallest}})
+    assert run["metrics"]["steps"] <= budget
 
 
 def test_fixed_steps_of_an_automatic_duration_are_counted_from_the_exact_run() -> None:
@@ -201,7 +213,8 @@ def test_fixed_steps_of_an_automatic_duration_are_counted_from_the_exact_run() -
     assert error["loc"] == ["solver", "dt_s"] and error["type"] == "too_many_steps"
     exact = simcore.simulate(BASE)["metrics"]["duration_s"]
     assert f"automatic duration of this manoeuvre = {exact:g} s" in error["msg"]
-    assert f"at least {exact / 20000:.3g} s" in error["msg"]
+    smallest = suggested_dt(error["msg"])
+    assert exact / 20000 < smallest <= 1.01 * exact / 20000
 
 
 def test_server_bounds_tighten_steps_points_and_duration() -> None:
@@ -211,7 +224,7 @@ def test_server_bounds_tighten_steps_points_and_duration() -> None:
     # 7200 steps: too many series points (5000) with the series, fine without it.
     error = refused_quickly(request, bounds)
     assert "at most 4999 steps when the series is included" in error["msg"]
-    assert "at least 1.44 s" in error["msg"]
+    assert suggested_dt(error["msg"]) == 1.45  # 7200 / 4999 = 1.4403, rounded up
     without = {**request, "output": {"include_series": False}}
     assert simcore.simulate(without, bounds)["metrics"]["steps"] == 7200
     at_limit = {**request, "solver": {"method": "fixed_step", "dt_s": 1.45}}

@@ -49,7 +49,7 @@ def test_too_many_fixed_steps_are_refused_before_any_work(module_server: LiveSer
     # The limit, the duration it was counted for and the smallest dt_s for it (the server
     # keeps 5,000 series points, so 4,999 steps with the series).
     assert "duration_s = 7200 s" in error["msg"] and "at most 4999 steps" in error["msg"]
-    assert "at least 1.44 s" in error["msg"]
+    assert "at least 1.45 s" in error["msg"]
     assert spent < 0.3, f"the server spent {spent:.2f} s of CPU on a refused request"
 
 
