@@ -107,8 +107,11 @@ def open_session(db: Session, platform_id: int, claims: dict[str, Any],
     context = claims.get(CLAIM + "context") or {}
     name = claims.get("name") or " ".join(
         p for p in (claims.get("given_name"), claims.get("family_name")) if p) or None
+    # the owner is bound to the platform row that verified this launch, not to the issuer
+    # string: a second registration under the same issuer gets its own accounts
     owner, course = repo.get_or_create_lti_owner(
-        db, issuer=claims["iss"], deployment_id=claims[CLAIM + "deployment_id"],
+        db, platform_id=platform_id, issuer=claims["iss"],
+        deployment_id=claims[CLAIM + "deployment_id"],
         context_id=context.get("id"), user_id=claims["sub"], name=name,
         email=claims.get("email"), roles=roles,
         context_title=context.get("title") or context.get("label"))

@@ -1,4 +1,4 @@
-"""LTI tables (revision ``0002_lti``) on the shared ``Base``.
+"""LTI tables (revisions ``0002_lti``, ``0003_registration``) on the shared ``Base``.
 
 - ``lti_platforms`` / ``lti_deployments``: registered LMSs (issuer + client id) and their
   deployment ids; read per request so ``shiplab platforms add`` works on a running server.
@@ -10,6 +10,7 @@
 - ``lti_links``: one row per resource link: assignment, line item, NRPS URL, policy.
 - ``lti_attempts``: every submitted attempt with its per-test feedback.
 - ``lti_score_outbox``: scores waiting for (or done with) delivery to the platform's AGS endpoint.
+- ``lti_admin_links``: one-time registration and administrator-login links (hashes only).
 """
 
 from __future__ import annotations
@@ -141,3 +142,28 @@ class LtiScoreOutbox(Base):
     last_error: Mapped[str | None] = mapped_column(Text)
     created_at: Mapped[datetime] = mapped_column(default=utcnow)
     sent_at: Mapped[datetime | None] = mapped_column()
+
+
+class LtiAdminLink(Base):
+    """A one-time link an administrator creates with the CLI (``0003_registration``).
+
+    ``purpose`` is ``registration`` (the URL an LMS opens for Dynamic Registration) or
+    ``admin-login`` (opens an administrator session in a browser). Only the SHA-256 of the link
+    secret is stored; ``used_at`` is set atomically by the first use.
+    """
+
+    __tablename__ = "lti_admin_links"
+
+    id: Mapped[int] = mapped_column(Integer, primary_key=True)
+    purpose: Mapped[str] = mapped_column(String(16))
+    secret_hash: Mapped[str] = mapped_column(String(64), unique=True)
+    # registration links: the issuer the platform must have (None: any new issuer), and whether
+    # an issuer that is already registered may be registered again as a separate platform
+    issuer: Mapped[str | None] = mapped_column(String(255))
+    allow_existing_issuer: Mapped[bool] = mapped_column(default=False)
+    platform_id: Mapped[int | None] = mapped_column(
+        ForeignKey("lti_platforms.id", ondelete="SET NULL"))
+    created_at: Mapped[datetime] = mapped_column(default=utcnow)
+    expires_at: Mapped[datetime] = mapped_column()
+    used_at: Mapped[datetime | None] = mapped_column()
+    revoked_at: Mapped[datetime | None] = mapped_column()

@@ -203,9 +203,12 @@ def migrate(url: str) -> None:
         with lock_path.open("a") as lock_file:
             fcntl.flock(lock_file, fcntl.LOCK_EX)
             try:
-                with engine.begin() as connection:
-                    config.attributes["connection"] = connection
-                    command.upgrade(config, "head")
+                with engine.connect() as connection:
+                    with connection.begin():
+                        config.attributes["connection"] = connection
+                        command.upgrade(config, "head")
+                    # 0003 switches foreign keys off to rebuild tables: never pool it like that
+                    connection.exec_driver_sql("PRAGMA foreign_keys=ON")
             finally:
                 fcntl.flock(lock_file, fcntl.LOCK_UN)
         return

@@ -1,8 +1,9 @@
-"""Tables of the core app (revision ``0001_core``).
+"""Tables of the core app (revision ``0001_core``; LTI platform binding from ``0003_registration``).
 
 - ``owners``: whoever owns runs. One table for browser guests (``kind="guest"``, ``guest_key``),
-  LTI identities (``kind="lti"``: issuer, deployment, context, user) and autograder tokens acting
-  as a client (``kind="token"``), so new identity kinds need no schema rewrite.
+  LTI identities (``kind="lti"``: platform row, deployment, context, user; the issuer is kept for
+  display) and autograder tokens acting as a client (``kind="token"``), so new identity kinds
+  need no schema rewrite.
 - ``courses``: a course key (``shiplab tokens create --course KEY``); LTI contexts map onto it.
 - ``runs``: request + metrics/criteria/warnings + simcore version; the series are regenerated from
   the request on demand (simcore is deterministic), which keeps a run around 1-2 KB.
@@ -27,13 +28,19 @@ OWNER_KINDS = ("guest", "lti", "token")
 class Owner(Base):
     __tablename__ = "owners"
     __table_args__ = (
-        UniqueConstraint("issuer", "deployment_id", "context_id", "user_id", name="uq_owners_lti"),
+        # An LTI identity belongs to one registration (platform row), not to an issuer string:
+        # a second registration under the same issuer never lands in these accounts.
+        UniqueConstraint("lti_platform_id", "deployment_id", "context_id", "user_id",
+                         name="uq_owners_lti_platform"),
     )
 
     id: Mapped[int] = mapped_column(Integer, primary_key=True)
     kind: Mapped[str] = mapped_column(String(16))
     guest_key: Mapped[str | None] = mapped_column(String(64), unique=True)
     issuer: Mapped[str | None] = mapped_column(String(255))
+    # SET NULL: a removed platform's identities are never reused by a later row with its id
+    lti_platform_id: Mapped[int | None] = mapped_column(
+        ForeignKey("lti_platforms.id", ondelete="SET NULL"))
     deployment_id: Mapped[str | None] = mapped_column(String(255))
     context_id: Mapped[str | None] = mapped_column(String(255))
     user_id: Mapped[str | None] = mapped_column(String(255))
@@ -51,6 +58,8 @@ class Course(Base):
     key: Mapped[str] = mapped_column(String(128), unique=True)
     title: Mapped[str | None] = mapped_column(String(255))
     lti_issuer: Mapped[str | None] = mapped_column(String(255))
+    lti_platform_id: Mapped[int | None] = mapped_column(
+        ForeignKey("lti_platforms.id", ondelete="SET NULL"))
     lti_deployment_id: Mapped[str | None] = mapped_column(String(255))
     lti_context_id: Mapped[str | None] = mapped_column(String(255))
     created_at: Mapped[datetime] = mapped_column(default=utcnow)

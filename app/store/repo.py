@@ -149,15 +149,20 @@ def get_or_create_course(db: Session, key: str, title: str | None = None) -> Cou
     )
 
 
-def lti_course_key(issuer: str, deployment_id: str, context_id: str) -> str:
-    """Deterministic course key of an LTI context (stable across launches and processes)."""
-    digest = hashlib.sha256(f"{issuer}\n{deployment_id}\n{context_id}".encode()).hexdigest()
+def lti_course_key(platform_id: int, deployment_id: str, context_id: str) -> str:
+    """Deterministic course key of an LTI context (stable across launches and processes).
+
+    Courses created before ``0003_registration`` keep their issuer-based key (autograders use
+    it); they are found by their columns, never by recomputing the key."""
+    digest = hashlib.sha256(
+        f"platform:{platform_id}\n{deployment_id}\n{context_id}".encode()).hexdigest()
     return f"lti-{digest[:20]}"
 
 
 def get_or_create_lti_owner(
     db: Session,
     *,
+    platform_id: int,
     issuer: str,
     deployment_id: str,
     context_id: str | None,
@@ -167,25 +172,34 @@ def get_or_create_lti_owner(
     roles: Sequence[str] | None = None,
     context_title: str | None = None,
 ) -> tuple[Owner, Course]:
-    """The owner of one LTI user in one course context, and that course (both created once)."""
+    """The owner of one LTI user in one course context, and that course (both created once).
+
+    Both belong to the registration (``platform_id``): another platform row with the same issuer
+    string gets its own owners and courses, never these."""
     context = context_id or ""
-    key = lti_course_key(issuer, deployment_id, context)
+
+    def find_course() -> Course | None:
+        return db.scalar(select(Course).where(
+            Course.lti_platform_id == platform_id, Course.lti_deployment_id == deployment_id,
+            Course.lti_context_id == context).order_by(Course.id).limit(1))
 
     def make_course() -> Course:
-        return Course(key=key, title=context_title, lti_issuer=issuer,
+        return Course(key=lti_course_key(platform_id, deployment_id, context),
+                      title=context_title, lti_issuer=issuer, lti_platform_id=platform_id,
                       lti_deployment_id=deployment_id, lti_context_id=context)
 
-    course = _get_or_create(db, lambda: get_course_by_key(db, key), make_course)
+    course = _get_or_create(db, find_course, make_course)
 
     def find_owner() -> Owner | None:
         return db.scalar(select(Owner).where(
-            Owner.kind == "lti", Owner.issuer == issuer, Owner.deployment_id == deployment_id,
-            Owner.context_id == context, Owner.user_id == user_id))
+            Owner.kind == "lti", Owner.lti_platform_id == platform_id,
+            Owner.deployment_id == deployment_id, Owner.context_id == context,
+            Owner.user_id == user_id))
 
     def make_owner() -> Owner:
-        return Owner(kind="lti", issuer=issuer, deployment_id=deployment_id, context_id=context,
-                     user_id=user_id, name=name, email=email,
-                     roles=list(roles or []), course_id=course.id)
+        return Owner(kind="lti", issuer=issuer, lti_platform_id=platform_id,
+                     deployment_id=deployment_id, context_id=context, user_id=user_id,
+                     name=name, email=email, roles=list(roles or []), course_id=course.id)
 
     owner = _get_or_create(db, find_owner, make_owner)
     changed = False

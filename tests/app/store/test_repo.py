@@ -33,16 +33,32 @@ def test_unknown_scope_is_refused(db: Session) -> None:
         repo.create_api_token(db, course_key="C1", name="x", scopes=["admin"])
 
 
+def add_platform_row(db: Session, client_id: str) -> int:
+    from app.lti.platforms import add_platform
+
+    return add_platform(db, issuer="https://lms.example", client_id=client_id,
+                        deployment_ids=["d1"], auth_login_url="https://lms.example/a",
+                        auth_token_url="https://lms.example/t",
+                        key_set_url="https://lms.example/k").id
+
+
 def test_lti_owner_and_course_are_created_once(db: Session) -> None:
-    args = dict(issuer="https://lms.example", deployment_id="d1", context_id="ctx",
-                user_id="u1", name="Ada", roles=["Learner"], context_title="Ships 101")
+    platform_id = add_platform_row(db, "c1")
+    args = dict(platform_id=platform_id, issuer="https://lms.example", deployment_id="d1",
+                context_id="ctx", user_id="u1", name="Ada", roles=["Learner"],
+                context_title="Ships 101")
     owner, course = repo.get_or_create_lti_owner(db, **args)
     again, same_course = repo.get_or_create_lti_owner(db, **{**args, "name": "Ada L."})
     assert (again.id, same_course.id) == (owner.id, course.id)
     assert again.name == "Ada L." and owner.course_id == course.id
-    assert course.key == repo.lti_course_key("https://lms.example", "d1", "ctx")
+    assert course.key == repo.lti_course_key(platform_id, "d1", "ctx")
     other, other_course = repo.get_or_create_lti_owner(db, **{**args, "context_id": "ctx2"})
     assert other.id != owner.id and other_course.id != course.id
+    # another registration with the same issuer string: its own owner and course
+    second = add_platform_row(db, "c2")
+    stranger, stranger_course = repo.get_or_create_lti_owner(
+        db, **{**args, "platform_id": second})
+    assert stranger.id != owner.id and stranger_course.id != course.id
     assert db.scalar(select(Owner).where(Owner.kind == "lti")) is not None
 
 
