@@ -17,6 +17,9 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "tokens": ("app.api.tokens_cli", "create, list and revoke autograder API tokens"),
     "platforms": ("app.lti.platforms_cli", "register, list and remove LTI 1.3 platforms"),
     "keys": ("app.lti.keys_cli", "show and rotate the tool's LTI signing keys"),
+    "registration": ("app.lti.registration_cli",
+                     "one-time Dynamic Registration links for an LMS (create, list, revoke)"),
+    "admin": ("app.lti.admin_cli", "one-time administrator login link for /lti/config"),
 }
 
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from urllib.parse import urlparse
 
@@ -59,16 +60,25 @@ def list_platforms(db: Session) -> list[PlatformInfo]:
 
 def add_platform(db: Session, *, issuer: str, client_id: str, deployment_ids: list[str],
                  auth_login_url: str, auth_token_url: str, key_set_url: str,
-                 name: str | None = None, auth_audience: str | None = None) -> PlatformInfo:
-    """Add a platform, or add deployments to an existing (issuer, client id)."""
+                 name: str | None = None, auth_audience: str | None = None,
+                 create_only: bool = False) -> PlatformInfo:
+    """Add a platform, or add deployments to an existing (issuer, client id).
+
+    ``create_only`` (Dynamic Registration): never update an existing row, refuse instead; a
+    registration makes a new platform or nothing."""
     _check_url("issuer", issuer)
     for label, url in (("auth-login-url", auth_login_url), ("auth-token-url", auth_token_url),
                        ("key-set-url", key_set_url)):
         _check_url(label, url)
     if not client_id.strip():
         raise PlatformError("client id must not be empty")
+    if max(len(issuer), len(client_id), *map(len, deployment_ids or [""])) > 255:
+        raise PlatformError("issuer, client id and deployment ids are at most 255 characters")
     row = db.scalar(select(LtiPlatform).where(LtiPlatform.issuer == issuer,
                                               LtiPlatform.client_id == client_id))
+    if row is not None and create_only:
+        raise PlatformError("this issuer and client id are already registered "
+                            f"(platform {row.id}); nothing was changed")
     if row is None:
         row = LtiPlatform(issuer=issuer, client_id=client_id, name=name,
                           auth_login_url=auth_login_url, auth_token_url=auth_token_url,
@@ -88,6 +98,11 @@ def add_platform(db: Session, *, issuer: str, client_id: str, deployment_ids: li
     db.commit()
     invalidate_cache()
     return _info(db, row)
+
+
+def platforms_with_issuer(db: Session, same: Callable[[str], bool]) -> list[PlatformInfo]:
+    """Registered platforms whose issuer ``same`` accepts (compared as parsed URLs)."""
+    return [p for p in list_platforms(db) if same(p.issuer)]
 
 
 def add_deployment(db: Session, platform_id: int, deployment_id: str) -> None:

@@ -1,16 +1,23 @@
-"""LTI Dynamic Registration 1.0 (Moodle >= 3.10, Sakai): the LMS opens
-``/lti/register?openid_configuration=…&registration_token=…``; the tool reads the platform's
-OpenID configuration, posts its client registration, stores the platform and deployment it gets
-back, and tells the LMS window to close (``org.imsglobal.lti.close``).
+"""LTI Dynamic Registration 1.0 (Moodle >= 3.10, Sakai), behind a one-time registration link.
 
-Policy: in prod the OpenID configuration URL must start with one of
-``SHIPLAB_LTI_REGISTRATION_ALLOWED_PREFIXES`` (otherwise anybody could register a "platform");
-dev accepts any http(s) URL.
+The administrator runs ``shiplab registration create-link`` and pastes the printed
+``/lti/register?link=srl_…`` into the LMS; the LMS opens it with ``&openid_configuration=…&
+registration_token=…`` added. The tool consumes the link (first use only), reads the platform's
+OpenID configuration, posts its client registration, stores the new platform and deployment, and
+tells the LMS window to close (``org.imsglobal.lti.close``).
+
+Policy (docs/security.md, "Platform registration"): no link, no request to anywhere. The URLs
+are checked by ``app.lti.registration_http`` (parsed origins, no userinfo, https outside loopback
+dev/test, no redirects, bounded answers). An issuer that is already registered is refused unless
+the link was created with ``--allow-existing-issuer``, and even then the registration is a new
+platform row whose users get their own accounts (identities are bound to the platform row).
+``SHIPLAB_LTI_REGISTRATION_ALLOWED_PREFIXES`` optionally narrows which URLs may register.
 """
 
 from __future__ import annotations
 
 import functools
+from dataclasses import dataclass
 from typing import Any
 from urllib.parse import urlparse
 
@@ -20,7 +27,17 @@ from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import Response
 
 from app.deps import DbSession
-from app.lti.platforms import PlatformError, add_platform
+from app.lti import registration_links as links
+from app.lti.platforms import PlatformError, PlatformInfo, add_platform, platforms_with_issuer
+from app.lti.registration_http import (
+    RegistrationFailed,
+    checked_url,
+    exchange_json,
+    new_client,
+    origin,
+    same_issuer,
+    within,
+)
 from app.lti.render import render
 from app.lti.runtime import LtiRuntime, get_runtime
 
@@ -34,10 +51,7 @@ WANTED_SCOPES = (
     "https://purl.imsglobal.org/spec/lti-ags/scope/score",
     "https://purl.imsglobal.org/spec/lti-nrps/scope/contextmembership.readonly",
 )
-
-
-class RegistrationFailed(Exception):
-    pass
+ENDPOINTS = ("authorization_endpoint", "token_endpoint", "jwks_uri", "registration_endpoint")
 
 
 def client_registration(base_url: str, rt: LtiRuntime, platform_conf: dict[str, Any]
@@ -73,85 +87,148 @@ def client_registration(base_url: str, rt: LtiRuntime, platform_conf: dict[str, 
     }
 
 
-def _check_config_url(url: str, rt: LtiRuntime) -> None:
-    parsed = urlparse(url)
-    if parsed.scheme not in ("http", "https") or not parsed.netloc:
-        raise RegistrationFailed("openid_configuration must be an absolute http(s) URL")
+def _allow_loopback_http(rt: LtiRuntime) -> bool:
+    return rt.settings.env in ("dev", "test")
+
+
+@dataclass(frozen=True)
+class PlatformConfiguration:
+    """The checked parts of a platform's OpenID configuration."""
+
+    issuer: str
+    endpoints: dict[str, httpx.URL]
+    raw: dict[str, Any]
+
+
+def _check_before_fetch(rt: LtiRuntime, config_url: httpx.URL, grant: links.LinkInfo) -> None:
+    loopback = _allow_loopback_http(rt)
+    if grant.issuer and not within(config_url, checked_url("the link's issuer", grant.issuer,
+                                                           allow_loopback_http=loopback)):
+        raise RegistrationFailed("openid_configuration is not under the issuer this "
+                                 "registration link was created for")
     prefixes = rt.lti.registration_allowed_prefixes
-    if rt.settings.env == "prod":
-        if parsed.scheme != "https":
-            raise RegistrationFailed("openid_configuration must use https")
-        if not prefixes:
-            raise RegistrationFailed(
-                "Dynamic Registration is disabled: set SHIPLAB_LTI_REGISTRATION_ALLOWED_PREFIXES "
-                "to the LMS URL(s) allowed to register (or use shiplab platforms add)")
-    if prefixes and not any(url.startswith(p) for p in prefixes):
+    if prefixes and not any(within(config_url, checked_url(
+            "SHIPLAB_LTI_REGISTRATION_ALLOWED_PREFIXES", p, allow_loopback_http=True))
+            for p in prefixes):
         raise RegistrationFailed("this LMS is not in SHIPLAB_LTI_REGISTRATION_ALLOWED_PREFIXES")
 
 
-async def register(rt: LtiRuntime, base_url: str, config_url: str,
-                   registration_token: str | None) -> tuple[dict[str, Any], dict[str, Any]]:
-    _check_config_url(config_url, rt)
-    async with httpx.AsyncClient(timeout=rt.lti.http_timeout_s) as client:
-        try:
-            conf_response = await client.get(config_url, headers={"Accept": "application/json"})
-            conf_response.raise_for_status()
-            conf = conf_response.json()
-        except (httpx.HTTPError, ValueError) as exc:
-            raise RegistrationFailed(f"could not read the platform configuration: {exc}") from exc
-        issuer = conf.get("issuer")
-        if not isinstance(issuer, str) or not config_url.startswith(issuer):
-            raise RegistrationFailed("the configuration's issuer is not a prefix of its URL")
-        for name in ("authorization_endpoint", "token_endpoint", "jwks_uri",
-                     "registration_endpoint"):
-            if not isinstance(conf.get(name), str):
-                raise RegistrationFailed(f"the platform configuration lacks {name}")
-        body = client_registration(base_url, rt, conf)
-        headers = {"Content-Type": "application/json", "Accept": "application/json"}
+def _check_configuration(rt: LtiRuntime, config_url: httpx.URL, conf: Any,
+                         grant: links.LinkInfo) -> PlatformConfiguration:
+    if not isinstance(conf, dict):
+        raise RegistrationFailed("the platform configuration is not a JSON object")
+    loopback = _allow_loopback_http(rt)
+    issuer = conf.get("issuer")
+    issuer_url = checked_url("the configuration's issuer", issuer, allow_loopback_http=loopback)
+    assert isinstance(issuer, str)  # checked_url refuses anything else
+    if not within(config_url, issuer_url):
+        raise RegistrationFailed("the configuration's issuer is not where it was read from "
+                                 "(scheme, host, port and path must match the issuer's)")
+    if grant.issuer and not same_issuer(issuer, grant.issuer):
+        raise RegistrationFailed("the platform's issuer is not the one this registration link "
+                                 "was created for")
+    endpoints = {}
+    for name in ENDPOINTS:
+        if not isinstance(conf.get(name), str):
+            raise RegistrationFailed(f"the platform configuration lacks {name}")
+        url = checked_url(f"the configuration's {name}", conf[name], allow_loopback_http=loopback)
+        if origin(url) != origin(issuer_url):
+            raise RegistrationFailed(f"the configuration's {name} is not on the issuer's origin")
+        endpoints[name] = url
+    return PlatformConfiguration(issuer, endpoints, conf)
+
+
+def _refuse_known_issuer(known: list[PlatformInfo], grant: links.LinkInfo) -> None:
+    if known and not grant.allow_existing_issuer:
+        ids = ", ".join(str(p.id) for p in known)
+        raise RegistrationFailed(
+            f"this issuer is already registered (platform {ids}); nothing was changed. If the "
+            "LMS really needs a second, separate registration (its users start with new "
+            "accounts), create a link with `shiplab registration create-link "
+            "--allow-existing-issuer`; otherwise keep using the existing registration "
+            "(`shiplab platforms list`).")
+
+
+async def register(rt: LtiRuntime, db: DbSession, base_url: str, config_url_text: str,
+                   registration_token: str | None, grant: links.LinkInfo
+                   ) -> tuple[PlatformConfiguration, dict[str, Any]]:
+    config_url = checked_url("openid_configuration", config_url_text,
+                             allow_loopback_http=_allow_loopback_http(rt))
+    _check_before_fetch(rt, config_url, grant)
+    deadline = 2 * rt.lti.http_timeout_s
+    async with new_client(rt.lti.http_timeout_s) as client:
+        status, conf = await exchange_json(client, "GET", config_url,
+                                           "reading the platform configuration", deadline)
+        if status != 200:
+            raise RegistrationFailed(f"could not read the platform configuration (HTTP {status})")
+        checked = _check_configuration(rt, config_url, conf, grant)
+        known = await run_in_threadpool(
+            platforms_with_issuer, db, lambda other: same_issuer(other, checked.issuer))
+        _refuse_known_issuer(known, grant)
+        headers = {"Content-Type": "application/json"}
         if registration_token:
             headers["Authorization"] = f"Bearer {registration_token}"
-        try:
-            answer = await client.post(conf["registration_endpoint"], json=body, headers=headers)
-        except httpx.HTTPError as exc:
-            raise RegistrationFailed(f"the registration request failed: {exc}") from exc
-        if answer.status_code not in (200, 201):
-            raise RegistrationFailed(
-                f"the platform refused the registration ({answer.status_code}): "
-                f"{answer.text[:300]}")
-        try:
-            result = answer.json()
-        except ValueError as exc:
-            raise RegistrationFailed("the platform's registration answer is not JSON") from exc
-    if not result.get("client_id"):
+        status, result = await exchange_json(
+            client, "POST", checked.endpoints["registration_endpoint"], "registering the tool",
+            deadline, json=client_registration(base_url, rt, checked.raw), headers=headers)
+    if status not in (200, 201):
+        raise RegistrationFailed(f"the platform refused the registration (HTTP {status})")
+    if not isinstance(result, dict) or not isinstance(result.get("client_id"), str | int) \
+            or not str(result["client_id"]).strip():
         raise RegistrationFailed("the platform's answer has no client_id")
-    return conf, result
+    return checked, result
+
+
+def _text_or_none(value: Any) -> str | None:
+    return value[:255] if isinstance(value, str) and value else None
+
+
+def _store(db: DbSession, checked: PlatformConfiguration, result: dict[str, Any],
+           grant: links.LinkInfo) -> PlatformInfo:
+    tool_conf = result.get(TOOL_CONF)
+    deployment = tool_conf.get("deployment_id") if isinstance(tool_conf, dict) else None
+    platform_conf = checked.raw.get(PLATFORM_CONF)
+    product = platform_conf.get("product_family_code") if isinstance(platform_conf, dict) \
+        else None
+    info = add_platform(
+        db, issuer=checked.issuer, client_id=str(result["client_id"]),
+        deployment_ids=[str(deployment)] if isinstance(deployment, str | int) else [],
+        auth_login_url=str(checked.endpoints["authorization_endpoint"]),
+        auth_token_url=str(checked.endpoints["token_endpoint"]),
+        key_set_url=str(checked.endpoints["jwks_uri"]), name=_text_or_none(product),
+        auth_audience=_text_or_none(checked.raw.get("authorization_server")),
+        create_only=True)
+    links.record_platform(db, grant.id, info.id)
+    return info
+
+
+def _failed(message: str, status_code: int = 400) -> Response:
+    return render("registered.html", status_code, title="Dynamic Registration", ok=False,
+                  message=message)
 
 
 @router.get("/lti/register", include_in_schema=False)
-async def dynamic_registration(request: Request, db: DbSession,
+async def dynamic_registration(request: Request, db: DbSession, link: str = "",
                                openid_configuration: str = "",
                                registration_token: str | None = None) -> Response:
     rt = get_runtime(request)
-    base_url = rt.base_url(request)
+    if not link:
+        return _failed(links.missing_link_message(), 403)
     if not openid_configuration:
-        return render("registered.html", 400, title="Dynamic Registration", ok=False,
-                      message="Open this URL from your LMS's tool registration page "
-                              "(it adds ?openid_configuration=…).")
+        # opening the link in a browser (not from the LMS) neither uses it nor fetches anything
+        return _failed("Paste this URL into your LMS's tool registration page; the LMS opens it "
+                       "with ?openid_configuration=… added. The link stays valid until then.")
     try:
-        conf, result = await register(rt, base_url, openid_configuration, registration_token)
-        tool_conf = result.get(TOOL_CONF) or {}
-        deployment = tool_conf.get("deployment_id")
-        product = (conf.get(PLATFORM_CONF) or {}).get("product_family_code")
-        info = await run_in_threadpool(functools.partial(
-            add_platform, db, issuer=conf["issuer"], client_id=str(result["client_id"]),
-            deployment_ids=[str(deployment)] if deployment else [],
-            auth_login_url=conf["authorization_endpoint"],
-            auth_token_url=conf["token_endpoint"],
-            key_set_url=conf["jwks_uri"], name=product,
-            auth_audience=conf.get("authorization_server")))
+        grant = await run_in_threadpool(links.consume_link, db, links.REGISTRATION, link)
+    except links.LinkRefused as exc:
+        return _failed(str(exc), 403)
+    try:
+        checked, result = await register(rt, db, rt.base_url(request), openid_configuration,
+                                         registration_token, grant)
+        info = await run_in_threadpool(functools.partial(_store, db, checked, result, grant))
     except (RegistrationFailed, PlatformError) as exc:
-        return render("registered.html", 400, title="Dynamic Registration", ok=False,
-                      message=str(exc))
+        return _failed(f"Registration refused: {exc}. This registration link is now used; "
+                       "create a new one (`shiplab registration create-link`) to try again.")
     return render("registered.html", title="Dynamic Registration", ok=True, platform=info,
                   message=f"{rt.lti.tool_name} is registered with {info.issuer} "
                           f"(client id {info.client_id}).")

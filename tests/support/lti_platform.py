@@ -623,7 +623,9 @@ class TestPlatform:
     def registration_start_url(self, tool_register_url: str) -> str:
         token = secrets.token_urlsafe(16)
         self.registration_tokens.add(token)
-        return f"{tool_register_url}?" + urlencode({
+        # like Moodle and Sakai: keep the query of the pasted URL (the one-time link) and add ours
+        separator = "&" if "?" in tool_register_url else "?"
+        return f"{tool_register_url}{separator}" + urlencode({
             "openid_configuration": f"{self.url}/.well-known/openid-configuration",
             "registration_token": token})
 

@@ -36,17 +36,34 @@ def eventually(check, timeout_s: float = 10.0):  # type: ignore[no-untyped-def]
         time.sleep(0.2)
 
 
+def registration_link(tool: LiveServer, *args: str) -> str:
+    """A one-time registration URL, as ``shiplab registration create-link`` prints it."""
+    made = shiplab_in_process(tool, "registration", "create-link", "--base-url", tool.url, *args)
+    assert made.returncode == 0, made.stdout
+    return made.stdout.splitlines()[0]
+
+
+def admin_browser(tool: LiveServer) -> Browser:
+    """A browser holding an administrator session (``shiplab admin login-link``)."""
+    made = shiplab_in_process(tool, "admin", "login-link", "--base-url", tool.url)
+    assert made.returncode == 0, made.stdout
+    browser = Browser()
+    opened = browser.get(made.stdout.splitlines()[0])
+    assert opened.status_code == 303 and opened.headers["location"] == "/lti/config"
+    return browser
+
+
 def test_dynamic_registration_then_launch(bare_pair: Pair) -> None:
     tool, platform = bare_pair.tool, bare_pair.platform
     # before registration the platform is unknown to the tool
     browser = Browser()
     refused = browser.get(f"{tool.url}/lti/register")
-    assert refused.status_code == 400
-    bad_token = browser.get(platform.registration_start_url(f"{tool.url}/lti/register")
+    assert refused.status_code == 403 and "shiplab registration create-link" in refused.text
+    bad_token = browser.get(platform.registration_start_url(registration_link(tool))
                             .replace("registration_token=", "registration_token=x"))
-    assert bad_token.status_code == 400 and "refused the registration (401)" in bad_token.text
+    assert bad_token.status_code == 400 and "refused the registration (HTTP 401)" in bad_token.text
 
-    start_url = platform.registration_start_url(f"{tool.url}/lti/register")
+    start_url = platform.registration_start_url(registration_link(tool))
     page = browser.get(start_url)
     assert page.status_code == 200, page.text
     assert 'id="registration-ok"' in page.text and platform.client_id in page.text
@@ -65,9 +82,14 @@ def test_dynamic_registration_then_launch(bare_pair: Pair) -> None:
     answer = launch(Browser(), platform, LaunchSpec("dr-student", [LEARNER]))
     assert answer.status_code == 303 and "lt=" in answer.headers["location"]
 
-    # the token was single-use: registering again with it is refused by the platform
+    # the link was single-use: opening it again is refused before anything is fetched
     replay = browser.get(start_url)
-    assert replay.status_code == 400
+    assert replay.status_code == 403 and "already been used" in replay.text
+    # and the platform's registration token was single-use too: with a new link it refuses
+    # (with the administrator's decision to allow a known issuer, so the platform is asked)
+    again = browser.get(start_url.split("?", 1)[0] + "?" + registration_link(
+        tool, "--allow-existing-issuer").split("?", 1)[1] + "&" + start_url.split("&", 1)[1])
+    assert again.status_code == 400 and "refused the registration (HTTP 401)" in again.text
 
 
 def test_platforms_cli_takes_effect_on_a_running_server(bare_pair: Pair) -> None:
@@ -154,7 +176,7 @@ def test_key_rotation_keeps_previous_key_for_the_overlap(bare_pair: Pair) -> Non
 
 def test_configuration_page_lists_every_value(bare_pair: Pair) -> None:
     tool = bare_pair.tool
-    page = httpx.get(f"{tool.url}/lti/config")
+    page = admin_browser(tool).get(f"{tool.url}/lti/config")
     assert page.status_code == 200
     for value in (f"{tool.url}/lti/login", f"{tool.url}/lti/launch",
                   f"{tool.url}/.well-known/jwks.json", f"{tool.url}/lti/register",
