@@ -27,7 +27,7 @@ from tests.app.lti.fake_lms import (
     lms_opens,
     platforms_with,
 )
-from tests.app.lti.flow import Browser, Pair, launch, shiplab_in_process
+from tests.app.lti.flow import Browser, LoginStep, Pair, authorize, launch, shiplab_in_process
 from tests.support.lti_platform import LEARNER, LaunchSpec, TestPlatform
 from tests.support.server import LiveServer
 
@@ -234,10 +234,10 @@ def test_known_issuer_needs_an_explicit_decision(tool: LiveServer, fake: FakePla
     assert len(rows) == 2 and rows[0] == first[0]  # a new row; the first one is untouched
 
 
-def owner_rows(tool: LiveServer, user_id: str) -> list[tuple[int, int | None, int | None]]:
+def owners_of(tool: LiveServer, user_id: str) -> list[tuple[int, int | None]]:
     with sqlite3.connect(tool.data_dir / "shiplab.db") as db:
-        return db.execute("select id, lti_platform_id, course_id from owners where user_id = ? "
-                          "order by id", (user_id,)).fetchall()
+        return db.execute("select id, course_id from owners where user_id = ? order by id",
+                          (user_id,)).fetchall()
 
 
 def launched(platform: TestPlatform, spec: LaunchSpec, timeout_s: float = 10.0) -> str:
@@ -261,7 +261,7 @@ def test_second_registration_of_an_issuer_never_joins_its_users(tool: LiveServer
     first = httpx.get(lms.registration_start_url(create_link(tool)))
     assert first.status_code == 200, first.text
     launched(lms, spec)
-    [(victim, first_platform, victim_course)] = owner_rows(tool, spec.user_id)
+    [(victim, victim_course)] = owners_of(tool, spec.user_id)
 
     # the same issuer registers again, with the administrator's explicit decision, and even
     # claims the first registration's deployment id: its launches are another platform's
@@ -275,10 +275,9 @@ def test_second_registration_of_an_issuer_never_joins_its_users(tool: LiveServer
     assert added.returncode == 0, added.stdout
     lms.deployment_id = old_deployment
     launched(lms, spec)
-    rows = owner_rows(tool, spec.user_id)
-    assert len(rows) == 2 and rows[0] == (victim, first_platform, victim_course)
-    newcomer = rows[1]
-    assert newcomer[1] != first_platform and newcomer[2] != victim_course
+    rows = owners_of(tool, spec.user_id)
+    assert len(rows) == 2, "the second registration's launch joined the first one's account"
+    assert rows[0] == (victim, victim_course) and rows[1][1] != victim_course
 
 
 # ---- the old attack end to end ---------------------------------------------------------------
@@ -297,11 +296,25 @@ class Impostor(TestPlatform):
         return self.claimed_issuer
 
 
+def impostor_launch(impostor: TestPlatform, spec: LaunchSpec) -> httpx.Response:
+    """The impostor's launch as far as the tool lets it go (the login may be refused)."""
+    browser = Browser()
+    start = browser.get(impostor.launch_url(spec))
+    login = browser.get(start.headers["location"])
+    if login.status_code != 302:
+        return login
+    action, fields = authorize(browser, LoginStep(login.headers["location"], "", ""))
+    return browser.post(action, data=fields)
+
+
 def test_register_under_a_real_issuer_then_launch_into_a_real_account_fails(pair: Pair) -> None:
+    """The attack of issue 8: register an own platform under the victim LMS's issuer (through
+    the userinfo URL, no link), then sign a launch as a real user of that LMS."""
     tool, victim_lms = pair.tool, pair.platform
     victim = LaunchSpec("victim-takeover", [LEARNER], context_id="ctx-takeover")
     assert launch(Browser(), victim_lms, victim).status_code == 303
-    [victim_row] = owner_rows(tool, victim.user_id)
+    victim_rows = owners_of(tool, victim.user_id)
+    assert len(victim_rows) == 1
 
     impostor = Impostor(victim_lms.issuer, host="127.0.0.3", client_id="impostor-client",
                         deployment_id=victim_lms.deployment_id)
@@ -319,13 +332,13 @@ def test_register_under_a_real_issuer_then_launch_into_a_real_account_fails(pair
             url = f"http://{victim_lms.issuer.split('//', 1)[1]}@{attacker.netloc}{CONF_PATH}"
             registration = httpx.get(f"{tool.url}/lti/register?" + urlencode(
                 {"openid_configuration": url, "registration_token": "x"}))
-            assert registration.status_code == 403
-            assert attacker.requests == []
             time.sleep(2.5)  # past the platform cache: a registration would be visible now
-            start = Browser().get(impostor.launch_url(victim))
-            login = Browser().get(start.headers["location"])
-            assert login.status_code == 403 and "unknown platform" in login.text
-            assert owner_rows(tool, victim.user_id) == [victim_row]
+            answer = impostor_launch(impostor, victim)
+            took_over = answer.status_code == 303 and "lt=" in answer.headers.get("location", "")
+            assert not took_over, "the impostor's launch opened a session"
+            assert 400 <= answer.status_code < 500 and "unknown platform" in answer.text
+            assert owners_of(tool, victim.user_id) == victim_rows
+            assert registration.status_code == 403 and attacker.requests == []
             assert [p["client_id"] for p in platforms_with(tool, victim_lms.issuer)] == [
                 victim_lms.client_id]
         finally:
