@@ -42,8 +42,9 @@ class LtiSettings(BaseSettings):
     outbox_poll_s: float = Field(default=1.0, gt=0)
     # HTTP timeout for calls to the platform (keyset, token, AGS, NRPS, registration).
     http_timeout_s: float = Field(default=10.0, gt=0)
-    # Dynamic Registration: only platforms whose OpenID configuration URL starts with one of these
-    # prefixes may register (empty = any; the registration token still has to be valid).
+    # Dynamic Registration always needs a one-time link (shiplab registration create-link); this
+    # optionally narrows it further: the OpenID configuration URL must lie under one of these
+    # URLs (compared by scheme, host, port and path prefix; empty = no further narrowing).
     registration_allowed_prefixes: list[str] = Field(default_factory=list)
 
 

@@ -118,9 +118,9 @@ def _check_configuration(rt: LtiRuntime, config_url: httpx.URL, conf: Any,
     if not isinstance(conf, dict):
         raise RegistrationFailed("the platform configuration is not a JSON object")
     loopback = _allow_loopback_http(rt)
-    issuer = conf.get("issuer")
-    issuer_url = checked_url("the configuration's issuer", issuer, allow_loopback_http=loopback)
-    assert isinstance(issuer, str)  # checked_url refuses anything else
+    issuer_url = checked_url("the configuration's issuer", conf.get("issuer"),
+                             allow_loopback_http=loopback)
+    issuer = str(conf["issuer"])  # the exact string: launches compare iss to it as sent
     if not within(config_url, issuer_url):
         raise RegistrationFailed("the configuration's issuer is not where it was read from "
                                  "(scheme, host, port and path must match the issuer's)")
