@@ -24,6 +24,7 @@ from sqlalchemy.orm import Session
 
 from app.lti.models import LtiAdminLink
 from app.store.base import utcnow
+from app.store.db import write_lock
 
 REGISTRATION = "registration"
 ADMIN_LOGIN = "admin-login"
@@ -133,10 +134,11 @@ def consume_link(db: Session, purpose: str, secret: str | None) -> LinkInfo:
     info = _info(row)
     if info.status != "open":
         raise LinkRefused(_why_not(info))
-    claimed = db.execute(update(LtiAdminLink).where(
-        LtiAdminLink.id == row.id, LtiAdminLink.used_at.is_(None),
-        LtiAdminLink.revoked_at.is_(None)).values(used_at=utcnow()))
-    db.commit()
+    with write_lock(db):
+        claimed = db.execute(update(LtiAdminLink).where(
+            LtiAdminLink.id == row.id, LtiAdminLink.used_at.is_(None),
+            LtiAdminLink.revoked_at.is_(None)).values(used_at=utcnow()))
+        db.commit()
     if claimed.rowcount != 1:  # a simultaneous first use won
         db.refresh(row)
         raise LinkRefused(_why_not(_info(row)))

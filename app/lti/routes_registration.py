@@ -87,6 +87,14 @@ def client_registration(base_url: str, rt: LtiRuntime, platform_conf: dict[str, 
     }
 
 
+MAX_TOKEN_CHARS = 4096  # Moodle sends a JWT of well under 1 KB, Sakai a short random string
+
+
+def _is_bearer_token(token: str) -> bool:
+    """Visible ASCII only (it goes into an Authorization header as sent), bounded length."""
+    return 0 < len(token) <= MAX_TOKEN_CHARS and all(33 <= ord(c) <= 126 for c in token)
+
+
 def _allow_loopback_http(rt: LtiRuntime) -> bool:
     return rt.settings.env in ("dev", "test")
 
@@ -152,6 +160,8 @@ def _refuse_known_issuer(known: list[PlatformInfo], grant: links.LinkInfo) -> No
 async def register(rt: LtiRuntime, db: DbSession, base_url: str, config_url_text: str,
                    registration_token: str | None, grant: links.LinkInfo
                    ) -> tuple[PlatformConfiguration, dict[str, Any]]:
+    if registration_token is not None and not _is_bearer_token(registration_token):
+        raise RegistrationFailed("registration_token is malformed")
     config_url = checked_url("openid_configuration", config_url_text,
                              allow_loopback_http=_allow_loopback_http(rt))
     _check_before_fetch(rt, config_url, grant)

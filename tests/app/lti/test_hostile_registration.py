@@ -14,6 +14,7 @@ import sqlite3
 import time
 import uuid
 from collections.abc import Callable, Iterator
+from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 from urllib.parse import urlencode
 
@@ -91,6 +92,15 @@ def test_used_link_is_refused(tool: LiveServer, fake: FakePlatform) -> None:
         assert_refused(tool, page, 403, "already been used", second.issuer)
         assert second.requests == []
     assert len(platforms_with(tool, fake.issuer)) == 1
+
+
+def test_simultaneous_uses_of_one_link_register_once(tool: LiveServer,
+                                                     fake: FakePlatform) -> None:
+    url = lms_opens(create_link(tool), fake.url + CONF_PATH)
+    with ThreadPoolExecutor(6) as pool:
+        statuses = sorted(pool.map(lambda _: httpx.get(url, timeout=30).status_code, range(6)))
+    assert statuses == [200, 403, 403, 403, 403, 403]
+    assert len(platforms_with(tool, fake.issuer)) == 1 and fake.posts() == 1
 
 
 def test_revoked_link_is_refused(tool: LiveServer, fake: FakePlatform) -> None:
@@ -312,7 +322,7 @@ def test_register_under_a_real_issuer_then_launch_into_a_real_account_fails(pair
     the userinfo URL, no link), then sign a launch as a real user of that LMS."""
     tool, victim_lms = pair.tool, pair.platform
     victim = LaunchSpec("victim-takeover", [LEARNER], context_id="ctx-takeover")
-    assert launch(Browser(), victim_lms, victim).status_code == 303
+    launched(victim_lms, victim)  # (the pair's platform may be newer than the tool's cache)
     victim_rows = owners_of(tool, victim.user_id)
     assert len(victim_rows) == 1
 
@@ -343,3 +353,27 @@ def test_register_under_a_real_issuer_then_launch_into_a_real_account_fails(pair
                 victim_lms.client_id]
         finally:
             impostor.stop()
+
+
+# ---- malformed input -------------------------------------------------------------------------
+
+@pytest.mark.parametrize(("config_url", "token"), [
+    ("http://[::1", "t"), ("http://127.0.0.1:99999/x", "t"), ("javascript:alert(1)", "t"),
+    ("http://127.0.0.1:1/%00", "t"), ("http://127.0.0.1:1/" + "a" * 20000, "t"),
+    ("//127.0.0.1/x", "t"), ("http://127.0.0.1\\@127.0.0.3/x", "t"),
+    ("FAKE", "a\r\nX-Injected: 1"), ("FAKE", "jeton-ü"), ("FAKE", "x" * 20000),
+])
+def test_malformed_registration_input_is_a_4xx_page(tool: LiveServer, fake: FakePlatform,
+                                                    config_url: str, token: str) -> None:
+    url = fake.url + CONF_PATH if config_url == "FAKE" else config_url
+    page = httpx.get(lms_opens(create_link(tool), url, token))
+    assert 400 <= page.status_code < 500, (page.status_code, page.text[:300])
+    assert 'id="registration-error"' in page.text
+    assert fake.requests == []  # refused before anything is fetched
+
+
+def test_malformed_link_is_a_403_page(tool: LiveServer, fake: FakePlatform) -> None:
+    for link in ("x" * 20000, "srl_\u00fc\u0000", "%ff%fe"):
+        query = urlencode({"link": link, "openid_configuration": fake.url + CONF_PATH})
+        page = httpx.get(f"{tool.url}/lti/register?{query}")
+        assert page.status_code == 403 and fake.requests == []
