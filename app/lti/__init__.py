@@ -20,10 +20,12 @@ def install(app: FastAPI) -> None:
         routes_launch,
         routes_learner,
         routes_registration,
+        routes_session,
     )
     from app.lti.deps import LtiPageError, render_page_error
     from app.lti.outbox import OutboxStarterMiddleware
-    from app.lti.session import LAUNCH_TOKEN_JS, LaunchTokenMiddleware, LaunchTokens
+    from app.lti.session import LAUNCH_TOKEN_JS, LaunchTokenMiddleware
+    from app.lti.sessions_store import launch_sessions
     from app.lti.static_assets import (
         AUTOSUBMIT_JS,
         LTI_CSS,
@@ -34,7 +36,7 @@ def install(app: FastAPI) -> None:
     runtime = build_runtime(app)
     app.add_exception_handler(LtiPageError, render_page_error)
     for module in (routes_launch, routes_deep_link, routes_learner, routes_instructor,
-                   routes_registration, routes_config):
+                   routes_registration, routes_config, routes_session):
         app.include_router(module.router)
 
     assets = {"launch-token.js": (LAUNCH_TOKEN_JS, "text/javascript"),
@@ -60,6 +62,5 @@ def install(app: FastAPI) -> None:
             return sorted({p.origin for p in cached_platforms(db, runtime.lti.platform_cache_s)})
 
     add_frame_ancestor_source(app, platform_origins)
-    tokens = LaunchTokens(str(runtime.settings.secret_key), runtime.lti.launch_token_ttl_s)
-    app.add_middleware(LaunchTokenMiddleware, tokens=tokens)
+    app.add_middleware(LaunchTokenMiddleware, sessions=launch_sessions(runtime))
     app.add_middleware(OutboxStarterMiddleware, runtime=runtime)

@@ -29,8 +29,13 @@ class LtiSettings(BaseSettings):
     leeway_s: int = Field(default=60, ge=0, le=600)
     # Lifetime of an OIDC login state (the platform must answer within this).
     state_ttl_s: int = Field(default=600, ge=30)
-    # Lifetime of the signed launch token that replaces a session cookie inside LMS iframes.
-    launch_token_ttl_s: int = Field(default=8 * 3600, ge=60)
+    # Launch sessions (app.lti.sessions_store): the opaque launch token that replaces a session
+    # cookie inside LMS iframes names a server-side record. It dies after ``launch_token_idle_s``
+    # without use (each use renews it, at most once a minute), and ``launch_token_ttl_s`` after
+    # the launch whatever the use (absolute maximum; an idle timeout above it is cut to it). A
+    # relaunch by the same user or a logout revokes it at once.
+    launch_token_idle_s: int = Field(default=45 * 60, ge=1)
+    launch_token_ttl_s: int = Field(default=8 * 3600, ge=1)
     # What to do with a launch whose deployment id is not registered for a known platform:
     # "reject" (default, 403) or "accept" (register the deployment on first use and go on).
     unknown_deployment: Literal["reject", "accept"] = "reject"

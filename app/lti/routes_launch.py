@@ -23,6 +23,7 @@ from app.lti.launch import (
 from app.lti.render import inline_script_hashes, page_csp, refused, render
 from app.lti.runtime import LtiRuntime, get_runtime
 from app.lti.session import TOKEN_COOKIE, LaunchSession, add_token
+from app.lti.sessions_store import launch_sessions
 
 router = APIRouter(tags=["lti"])
 Runtime = Annotated[LtiRuntime, Depends(get_runtime)]
@@ -68,27 +69,21 @@ def _finish(rt: LtiRuntime, launch: ShipLabMessageLaunch, base_url: str) -> str:
     with rt.factory() as db:
         session, link = open_session(db, launch.platform.id, claims, launch.get_launch_id())
         has_assignment = bool(link and link.assignment_id)
-    token = request_tokens(rt).issue(session)
+    token = launch_sessions(rt).issue(session, subject=str(claims["sub"]))
     path = landing_path(session, launch.is_deep_link_launch(), has_assignment)
     return add_token(base_url + path, token)
 
 
 def landing_path(session: LaunchSession, deep_link: bool, has_assignment: bool) -> str:
-    """Deep Linking -> the picker; instructors -> the course dashboard; learners -> their
-    assignment, or the lab itself for a plain link."""
+    """Deep Linking -> the picker; instructors and mentors -> the course dashboard; learners ->
+    their assignment, or the lab itself for a plain link."""
     if deep_link:
         return "/lti/deep-link"
-    if session.is_instructor:
+    if session.is_instructor or session.is_mentor:
         return "/lti/dashboard"
     if has_assignment:
         return "/lti/assignment"
     return "/"
-
-
-def request_tokens(rt: LtiRuntime):  # type: ignore[no-untyped-def]
-    from app.lti.session import LaunchTokens
-
-    return LaunchTokens(str(rt.settings.secret_key), rt.lti.launch_token_ttl_s)
 
 
 def _redirect_with_session(location: str) -> Response:

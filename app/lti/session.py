@@ -1,61 +1,61 @@
-"""Cookieless LTI sessions: a signed, short-lived launch token carried after the launch.
+"""Cookieless LTI sessions: an opaque, revocable launch token carried after the launch.
 
 Inside an LMS iframe on another site, the browser may drop every cookie of the tool, so after a
 successful launch the tool does not rely on its session cookie: the 303 after the launch carries
 ``?lt=<token>``; the middleware below accepts the token from the query string, an
-``X-ShipLab-Launch`` header or a partitioned cookie and sets ``request.state.owner_id`` (which
-``app.deps.CurrentOwner`` honours) and ``request.state.lti``. To keep the token on the lab's own
-links, forms, fetches and redirects, HTML responses get a small script (``launch-token.js``) and
-same-origin ``Location`` headers get the token appended.
+``X-ShipLab-Launch`` header or a partitioned cookie, looks its server-side record up
+(``app.lti.sessions_store``: expiry, renewal, revocation) and sets ``request.state.owner_id``
+(which ``app.deps.CurrentOwner`` honours) and ``request.state.lti``. To keep the token on the
+lab's own links, forms, fetches and redirects, HTML responses get a small script
+(``launch-token.js``) and same-origin ``Location`` headers get the token appended.
 """
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
+from typing import Literal, Protocol
 from urllib.parse import parse_qsl, urlencode, urlsplit, urlunsplit
 
-from itsdangerous import BadSignature, URLSafeTimedSerializer
+from starlette.concurrency import run_in_threadpool
 from starlette.datastructures import MutableHeaders
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 TOKEN_PARAM = "lt"
 TOKEN_HEADER = "x-shiplab-launch"
 TOKEN_COOKIE = "shiplab_lt"
-SALT = "shiplab.lti.launch-token.v1"
 SCRIPT_PATH = "/lti/static/launch-token.js"
 LAUNCH_PATHS = ("/lti/login", "/lti/launch", "/lti/register")
+
+
+Role = Literal["learner", "instructor", "mentor"]
 
 
 @dataclass(frozen=True)
 class LaunchSession:
     owner_id: int
     course_id: int | None
-    role: str  # "learner" | "instructor"
+    role: Role
     platform_id: int
     link_id: int | None = None
     launch_id: str | None = None  # pylti1p3 launch id (restores claims for NRPS / Deep Linking)
+    # A mentor's learners: the user ids (``sub``) of the LTI role_scope_mentor claim.
+    mentees: tuple[str, ...] = ()
 
     @property
     def is_instructor(self) -> bool:
         return self.role == "instructor"
 
+    @property
+    def is_mentor(self) -> bool:
+        return self.role == "mentor"
 
-class LaunchTokens:
-    def __init__(self, secret_key: str, ttl_s: int) -> None:
-        self._serializer = URLSafeTimedSerializer(secret_key, salt=SALT)
-        self.ttl_s = ttl_s
+    @property
+    def is_learner(self) -> bool:
+        return self.role == "learner"
 
-    def issue(self, session: LaunchSession) -> str:
-        return self._serializer.dumps(asdict(session))
 
-    def read(self, token: str | None) -> LaunchSession | None:
-        if not token:
-            return None
-        try:
-            data = self._serializer.loads(token, max_age=self.ttl_s)
-            return LaunchSession(**data)
-        except (BadSignature, TypeError, ValueError):
-            return None
+class SessionReader(Protocol):
+    def read(self, token: str | None) -> LaunchSession | None: ...
 
 
 def add_token(url: str, token: str) -> str:
@@ -90,9 +90,9 @@ def _token_from_scope(scope: Scope) -> str | None:
 
 
 class LaunchTokenMiddleware:
-    def __init__(self, app: ASGIApp, tokens: LaunchTokens) -> None:
+    def __init__(self, app: ASGIApp, sessions: SessionReader) -> None:
         self.app = app
-        self.tokens = tokens
+        self.sessions = sessions
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] != "http":
@@ -103,7 +103,8 @@ class LaunchTokenMiddleware:
             await self.app(scope, receive, send)
             return
         token = _token_from_scope(scope)
-        session = self.tokens.read(token)
+        # A store lookup (database or Redis): off the event loop.
+        session = await run_in_threadpool(self.sessions.read, token) if token else None
         if session is None:
             await self.app(scope, receive, send)
             return
@@ -130,6 +131,8 @@ class _Rewriter:
     def __init__(self, send: Send, token: str, scope: Scope) -> None:
         self.send = send
         self.token = token
+        # A route that ends the session (logout) clears state["lti_token"]: nothing to carry.
+        self.state = scope.get("state", {})
         self.host = dict(scope.get("headers", [])).get(b"host", b"").decode("latin-1")
         self.html = False
         self.start: Message | None = None
@@ -140,6 +143,9 @@ class _Rewriter:
         return not parts.netloc or parts.netloc == self.host
 
     async def __call__(self, message: Message) -> None:
+        if message["type"] == "http.response.start" and not self.state.get("lti_token"):
+            await self.send(message)
+            return
         if message["type"] == "http.response.start":
             headers = MutableHeaders(scope=message)
             location = headers.get("location")

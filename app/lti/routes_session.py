@@ -1,0 +1,35 @@
+"""Logout: ends the launch session server-side (its token stops working on every replica)."""
+
+from __future__ import annotations
+
+from fastapi import APIRouter, Request
+from fastapi.concurrency import run_in_threadpool
+from fastapi.responses import Response
+
+from app.deps import SESSION_OWNER_KEY
+from app.lti.adapter import set_partitioned_cookie
+from app.lti.render import render
+from app.lti.runtime import get_runtime
+from app.lti.session import TOKEN_COOKIE, LaunchSession
+from app.lti.sessions_store import launch_sessions
+
+router = APIRouter(tags=["lti"])
+
+
+@router.post("/lti/logout", include_in_schema=False)
+async def logout(request: Request) -> Response:
+    # The token comes from the query string or header only (the middleware ignores the cookie
+    # on a POST), so another site cannot sign a user out either.
+    token = getattr(request.state, "lti_token", None)
+    session = getattr(request.state, "lti", None)
+    ended = bool(token) and await run_in_threadpool(
+        launch_sessions(get_runtime(request)).revoke, token)
+    cookie_session = request.scope.get("session")
+    if isinstance(session, LaunchSession) and cookie_session is not None and \
+            cookie_session.get(SESSION_OWNER_KEY) == session.owner_id:
+        # The lab's own session cookie remembered this LTI user too: forget it as well.
+        cookie_session.pop(SESSION_OWNER_KEY, None)
+    request.state.lti_token = None  # the middleware stops carrying the dead token
+    page = render("signed_out.html", title="Signed out", ended=ended)
+    set_partitioned_cookie(page, TOKEN_COOKIE, "", 0)
+    return page

@@ -1,0 +1,158 @@
+"""Launch sessions over real HTTP: opaque tokens, revoked by a relaunch of the same user (a role
+change takes effect at once) or a logout, expiring when idle and at an absolute maximum."""
+
+from __future__ import annotations
+
+import base64
+import binascii
+import hashlib
+import json
+import re
+import sqlite3
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import httpx
+import pytest
+
+from tests.app.lti.flow import START_TIMEOUT_S, Browser, Pair, launch, shiplab, token_of
+from tests.support.lti_platform import INSTRUCTOR, LEARNER, LaunchSpec, TestPlatform
+from tests.support.server import LiveServer
+
+IDLE_S, MAX_S = 4, 12
+
+
+def launched(platform: TestPlatform, spec: LaunchSpec) -> tuple[str, str]:
+    """(landing URL, token) of a genuine launch in a fresh browser."""
+    answer = launch(Browser(), platform, spec)
+    assert answer.status_code == 303, answer.text
+    return answer.headers["location"], token_of(answer.headers["location"])
+
+
+def dashboard(tool: LiveServer, token: str, via: str = "query") -> int:
+    options: dict[str, dict[str, str]] = {
+        "query": {"params": {"lt": token}}, "header": {"headers": {"X-ShipLab-Launch": token}},
+        "cookie": {"headers": {"cookie": f"shiplab_lt={token}"}}}
+    return httpx.get(f"{tool.url}/lti/dashboard", timeout=30, **options[via]).status_code  # type: ignore[arg-type]
+
+
+def test_relaunch_as_learner_ends_the_instructor_session_at_once(pair: Pair) -> None:
+    tool, platform = pair.tool, pair.platform
+    where, instructor_token = launched(platform, LaunchSpec(
+        user_id="sess-role-change", roles=[INSTRUCTOR], resource_link_id="sess-link-role"))
+    assert where.startswith(f"{tool.url}/lti/dashboard?")
+    assert [dashboard(tool, instructor_token, via) for via in ("query", "header", "cookie")] \
+        == [200, 200, 200]
+
+    _, learner_token = launched(platform, LaunchSpec(
+        user_id="sess-role-change", roles=[LEARNER], resource_link_id="sess-link-role"))
+    # the old instructor token is dead on every path; the new one is a learner's
+    assert [dashboard(tool, instructor_token, via) for via in ("query", "header", "cookie")] \
+        == [401, 401, 401]
+    assert dashboard(tool, learner_token) == 403
+    assert httpx.get(f"{tool.url}/api/v1/simulations", params={"lt": learner_token},
+                     timeout=30).status_code == 200
+
+
+def test_a_relaunch_leaves_other_users_sessions_alone(pair: Pair) -> None:
+    _, first = launched(pair.platform, LaunchSpec(user_id="sess-keep-a", roles=[INSTRUCTOR]))
+    launched(pair.platform, LaunchSpec(user_id="sess-keep-b", roles=[INSTRUCTOR]))
+    assert dashboard(pair.tool, first) == 200
+
+
+def test_logout_ends_the_session_and_only_with_an_explicit_token(pair: Pair) -> None:
+    tool = pair.tool
+    where, token = launched(pair.platform, LaunchSpec(user_id="sess-logout", roles=[INSTRUCTOR]))
+    page = httpx.get(where, timeout=30)
+    assert page.status_code == 200 and 'id="lti-logout"' in page.text
+    assert 'action="/lti/logout"' in page.text
+
+    # The partitioned cookie alone (what a cross-site form would carry) does not sign out.
+    forged = httpx.post(f"{tool.url}/lti/logout", headers={"cookie": f"shiplab_lt={token}"},
+                        timeout=30)
+    assert forged.status_code == 200 and 'id="no-session"' in forged.text
+    assert dashboard(tool, token) == 200
+
+    out = httpx.post(f"{tool.url}/lti/logout", params={"lt": token}, timeout=30)
+    assert out.status_code == 200 and 'id="signed-out"' in out.text
+    assert token not in out.text  # the dead token is not carried on
+    cleared = [c for c in out.headers.get_list("set-cookie") if c.startswith("shiplab_lt=")]
+    assert cleared and "Max-Age=0" in cleared[0]
+    assert [dashboard(tool, token, via) for via in ("query", "header", "cookie")] \
+        == [401, 401, 401]
+    again = httpx.post(f"{tool.url}/lti/logout", headers={"X-ShipLab-Launch": token}, timeout=30)
+    assert 'id="no-session"' in again.text
+
+
+def _b64_json(part: str) -> object:
+    try:
+        return json.loads(base64.urlsafe_b64decode(part + "=" * (-len(part) % 4)))
+    except (binascii.Error, ValueError):
+        return None
+
+
+def test_the_token_is_opaque_and_only_its_hash_is_stored(pair: Pair) -> None:
+    _, token = launched(pair.platform, LaunchSpec(user_id="sess-opaque", roles=[INSTRUCTOR]))
+    # 32 random bytes, nothing else: no signed payload to decode (the old token was
+    # base64 JSON of the owner, course and role, signed).
+    assert re.fullmatch(r"[A-Za-z0-9_-]{43}", token), token
+    assert all(_b64_json(part) is None for part in token.split("."))
+    raw = base64.urlsafe_b64decode(token + "=")
+    assert b"instructor" not in raw and b"owner" not in raw
+    with sqlite3.connect(pair.tool.data_dir / "shiplab.db") as db:
+        rows = db.execute("select key, value from lti_kv").fetchall()
+    assert not [r for r in rows if token in r[0] or token in r[1]]
+    digest = hashlib.sha256(token.encode()).hexdigest()
+    assert [r for r in rows if digest in r[0]]
+
+
+@pytest.fixture(scope="module")
+def short_lived(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Pair]:
+    """A tool whose sessions die after IDLE_S without use and MAX_S after the launch."""
+    tool = LiveServer(data_dir=Path(tmp_path_factory.mktemp("short")) / "var",
+                      env={"SHIPLAB_LTI_LAUNCH_TOKEN_IDLE_S": str(IDLE_S),
+                           "SHIPLAB_LTI_LAUNCH_TOKEN_TTL_S": str(MAX_S)})
+    platform = TestPlatform()
+    platform.set_tool(tool.url)
+    platform.start()
+    tool.start(timeout_s=START_TIMEOUT_S)
+    try:
+        added = shiplab(tool, "platforms", "add", *platform.cli_args())
+        assert added.returncode == 0, added.stdout + added.stderr
+        yield Pair(tool, platform)
+    finally:
+        tool.stop()
+        platform.stop()
+
+
+def _at(start: float, offset: float) -> None:
+    time.sleep(max(0.0, start + offset - time.monotonic()))
+
+
+def test_use_renews_the_session_and_idleness_ends_it(short_lived: Pair) -> None:
+    _, token = launched(short_lived.platform,
+                        LaunchSpec(user_id="sess-idle", roles=[INSTRUCTOR], with_nrps=False))
+    start = time.monotonic()
+    # used every 2 s, it outlives the idle timeout (4 s) ...
+    for offset in (2, 4, 6):
+        _at(start, offset)
+        assert dashboard(short_lived.tool, token) == 200, offset
+    # ... and left alone longer than that, it is gone
+    _at(start, 6 + IDLE_S + 1.5)
+    assert dashboard(short_lived.tool, token) == 401
+
+
+def test_the_session_ends_at_its_absolute_lifetime_even_in_use(short_lived: Pair) -> None:
+    before = time.monotonic()
+    _, token = launched(short_lived.platform,
+                        LaunchSpec(user_id="sess-max", roles=[INSTRUCTOR], with_nrps=False))
+    start = time.monotonic()
+    assert start - before < MAX_S - 8, "launch too slow for this test's margins"
+    for offset in (2, 4, 6, 8):
+        _at(start, offset)
+        assert dashboard(short_lived.tool, token) == 200, offset
+    _at(start, 10)
+    dashboard(short_lived.tool, token)  # still in use (valid or not, depending on the launch)
+    _at(before, MAX_S + 0.5)  # under IDLE_S since the last use: the lifetime ends it
+    assert dashboard(short_lived.tool, token) == 401
