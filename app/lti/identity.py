@@ -11,6 +11,7 @@ from sqlalchemy import select
 from sqlalchemy.orm import Session
 
 from app.lti.models import LtiLink
+from app.lti.roles import MENTOR_SCOPE_CLAIM, launch_role
 from app.lti.session import LaunchSession
 from app.store import repo
 from app.store.base import utcnow
@@ -18,23 +19,8 @@ from app.store.base import utcnow
 CLAIM = "https://purl.imsglobal.org/spec/lti/claim/"
 AGS_CLAIM = "https://purl.imsglobal.org/spec/lti-ags/claim/endpoint"
 NRPS_CLAIM = "https://purl.imsglobal.org/spec/lti-nrps/claim/namesroleservice"
-LIS = "http://purl.imsglobal.org/vocab/lis/v2/"
-# Roles that get the instructor dashboard (context roles, and the institution/system admins).
-STAFF_ROLES = {
-    LIS + "membership#Instructor", LIS + "membership#ContentDeveloper",
-    LIS + "membership#Administrator", LIS + "membership#Mentor",
-    LIS + "membership/Instructor#TeachingAssistant",
-    LIS + "institution/person#Administrator", LIS + "system/person#Administrator",
-    LIS + "institution/person#Instructor",
-    # short forms some platforms send (LTI core allows the simple names for context roles)
-    "Instructor", "ContentDeveloper", "Administrator", "TeachingAssistant",
-}
 POLICIES = ("best", "last")
 ASSIGNMENT_PARAM = "shiplab_assignment"
-
-
-def is_instructor(roles: list[str]) -> bool:
-    return any(role in STAFF_ROLES for role in roles)
 
 
 def _parse_due(value: Any) -> datetime | None:
@@ -114,7 +100,8 @@ def open_session(db: Session, platform_id: int, claims: dict[str, Any],
         context_title=context.get("title") or context.get("label"))
     link = upsert_link(db, platform_id, course.id, claims)
     session = LaunchSession(owner_id=owner.id, course_id=course.id,
-                            role="instructor" if is_instructor(roles) else "learner",
+                            role=launch_role(roles),
                             platform_id=platform_id, link_id=link.id if link else None,
-                            launch_id=launch_id)
+                            launch_id=launch_id,
+                            mentees=tuple(claims.get(MENTOR_SCOPE_CLAIM) or ()))
     return session, link

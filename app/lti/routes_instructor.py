@@ -1,13 +1,14 @@
-"""Instructor dashboard of a course: every run, the grades per link (with their delivery to the
-gradebook), the NRPS roster, and a CSV export."""
+"""Course dashboard. Instructors: every run, the grades per link (with their delivery to the
+gradebook), the NRPS roster, and a CSV export. Mentors (``app.lti.roles``): the grades of the
+learners in their ``role_scope_mentor`` claim only — no runs, no roster, no other learner."""
 
 from __future__ import annotations
 
 import csv
 import io
-from typing import Any
+from typing import Annotated, Any
 
-from fastapi import APIRouter, Request
+from fastapi import APIRouter, Depends, Request
 from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import RedirectResponse, Response
 from sqlalchemy import select
@@ -15,17 +16,28 @@ from sqlalchemy import select
 from app.deps import DbSession
 from app.lti import attempts as attempt_store
 from app.lti import outbox
-from app.lti.deps import InstructorLaunch
+from app.lti.deps import InstructorLaunch, LtiPageError, get_launch_session
 from app.lti.models import LtiAttempt, LtiLink, LtiScoreOutbox
 from app.lti.platforms import get_platform
 from app.lti.render import render
 from app.lti.runtime import get_runtime
 from app.lti.services import roster
+from app.lti.session import LaunchSession
 from app.store import repo
 
 router = APIRouter(tags=["lti"])
 RUN_LIMIT = 500
 FORMULA_START = ("=", "+", "-", "@", "\t", "\r")
+
+
+def get_dashboard_session(request: Request) -> LaunchSession:
+    session = get_launch_session(request)
+    if not (session.is_instructor or session.is_mentor):
+        raise LtiPageError(403, "Only instructors and mentors of this course can open this page.")
+    return session
+
+
+DashboardLaunch = Annotated[LaunchSession, Depends(get_dashboard_session)]
 
 
 def _cell(value: Any) -> Any:
@@ -35,7 +47,7 @@ def _cell(value: Any) -> Any:
     return value
 
 
-def _course_data(db: DbSession, session: InstructorLaunch) -> dict[str, Any]:
+def _course_data(db: DbSession, session: LaunchSession) -> dict[str, Any]:
     """Everything the dashboard shows, in a fixed handful of queries whatever the course size.
 
     Sync on purpose: callers run it in a worker thread (on PostgreSQL each query is a network
@@ -43,7 +55,8 @@ def _course_data(db: DbSession, session: InstructorLaunch) -> dict[str, Any]:
     course = repo.get_course(db, session.course_id) if session.course_id else None
     if course is None:
         return {"course": None, "runs": [], "links": [], "owners": {}, "grades": []}
-    runs = repo.list_course_runs(db, course.id, limit=RUN_LIMIT)
+    # A mentor sees no runs: the course's run list is not filtered per learner (see grades).
+    runs = [] if session.is_mentor else repo.list_course_runs(db, course.id, limit=RUN_LIMIT)
     links = list(db.scalars(select(LtiLink).where(LtiLink.course_id == course.id)
                             .order_by(LtiLink.id)))
     link_ids = [link.id for link in links]
@@ -53,6 +66,11 @@ def _course_data(db: DbSession, session: InstructorLaunch) -> dict[str, Any]:
         LtiScoreOutbox.link_id.in_(link_ids)).order_by(LtiScoreOutbox.id))) if link_ids else []
     # Owners through the repository (the core tables are not queried from here).
     owners = repo.get_owners(db, {r.owner_id for r in runs} | {a.owner_id for a in attempts})
+    if session.is_mentor:
+        # Only the learners this mentor is scoped to (their LTI user ids), nobody else.
+        mentees = set(session.mentees)
+        owners = {i: o for i, o in owners.items() if o.user_id in mentees}
+        attempts = [a for a in attempts if a.owner_id in owners]
     latest_outbox = {(r.link_id, r.owner_id): r for r in outbox_rows}  # ordered: last wins
     by_link: dict[int, dict[int, list[LtiAttempt]]] = {}
     for a in attempts:
@@ -68,8 +86,11 @@ def _course_data(db: DbSession, session: InstructorLaunch) -> dict[str, Any]:
 
 
 @router.get("/lti/dashboard", include_in_schema=False)
-async def dashboard(request: Request, db: DbSession, session: InstructorLaunch) -> Response:
+async def dashboard(request: Request, db: DbSession, session: DashboardLaunch) -> Response:
     data = await run_in_threadpool(_course_data, db, session)
+    if session.is_mentor:  # no roster: it lists every member of the course
+        return render("dashboard.html", title="Mentor dashboard", members=None,
+                      roster_error=None, session=session, **data)
     members: list[dict[str, Any]] | None = None
     roster_error = None
     nrps_url = next((link.nrps_url for link in data["links"] if link.nrps_url), None)
@@ -96,11 +117,11 @@ async def dashboard(request: Request, db: DbSession, session: InstructorLaunch) 
     else:
         roster_error = "The LMS did not offer the roster service (NRPS) for this course."
     return render("dashboard.html", title="Course dashboard", members=members,
-                  roster_error=roster_error, **data)
+                  roster_error=roster_error, session=session, **data)
 
 
 @router.get("/lti/dashboard.csv", include_in_schema=False)
-def dashboard_csv(db: DbSession, session: InstructorLaunch) -> Response:
+def dashboard_csv(db: DbSession, session: DashboardLaunch) -> Response:
     # sync: FastAPI runs it in a worker thread (queries and CSV building off the event loop)
     data = _course_data(db, session)
     buffer = io.StringIO()

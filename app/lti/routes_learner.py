@@ -143,7 +143,7 @@ def _submit(request: Request, db: DbSession, session: Any, form: dict[str, str])
     try:
         attempt_store.record_attempt(db, link=link, owner=owner,
                                      submission=submission.model_dump(), result=body,
-                                     score=result.score, learner=not session.is_instructor)
+                                     score=result.score, learner=session.is_learner)
     except attempt_store.AttemptRefused as exc:
         return _page(request, db, session, link, assignment, values=form,
                      status_code=exc.status, refused=exc.message)
