@@ -187,6 +187,7 @@ class ShipLabMessageLaunch(MessageLaunch[LtiRequest, DbToolConf, StoreSessionSer
             self.validate_jwt_signature()
             self.validate_deployment()
             self.validate_required_claims()
+            self.validate_claim_types()
             self.validate_message()
             self.validate_target_link_uri()
             self.validate_nonce()
@@ -269,6 +270,16 @@ class ShipLabMessageLaunch(MessageLaunch[LtiRequest, DbToolConf, StoreSessionSer
             raise LaunchRefused(f"message type {body.get(MESSAGE_TYPE)!r} is not supported")
         if body.get(MESSAGE_TYPE) == "LtiResourceLinkRequest" and not body.get(TARGET_LINK_URI):
             raise LaunchRefused("id_token is missing required claims: target_link_uri")
+        return self
+
+    def validate_claim_types(self) -> ShipLabMessageLaunch:
+        # Every claim ShipLab reads has its type (app.lti.claims): a 4xx here, never a 500 later.
+        from app.lti.claims import InvalidClaims, check_claims
+
+        try:
+            check_claims(self._get_jwt_body())
+        except InvalidClaims as exc:
+            raise LaunchRefused(str(exc)) from exc
         return self
 
     def validate_message(self) -> ShipLabMessageLaunch:

@@ -12,25 +12,35 @@ from pylti1p3.deep_link_resource import DeepLinkResource
 from pylti1p3.lineitem import LineItem
 
 from app.grading import list_assignments
+from app.lti.claims import DeepLinkSettings, InvalidClaims, deep_link_settings
 from app.lti.deps import InstructorLaunch, LtiPageError
 from app.lti.identity import ASSIGNMENT_PARAM, POLICIES
-from app.lti.launch import LaunchRefused, restore_launch
+from app.lti.launch import LaunchRefused, ShipLabMessageLaunch, restore_launch
 from app.lti.render import page_csp, refused, render
 from app.lti.runtime import get_runtime
 
 router = APIRouter(tags=["lti"])
-DL_SETTINGS = "https://purl.imsglobal.org/spec/lti-dl/claim/deep_linking_settings"
 
 
-def _settings(request: Request, launch_id: str | None) -> dict:  # type: ignore[type-arg]
+def _deep_link_launch(request: Request, launch_id: str | None
+                      ) -> tuple[ShipLabMessageLaunch, DeepLinkSettings]:
+    """The stored Deep Linking launch of this session, and its settings (checked at launch)."""
     rt = get_runtime(request)
     if not launch_id:
         raise LtiPageError(400, "This page needs a Deep Linking launch.")
     launch = restore_launch(rt, launch_id, rt.base_url(request))
-    settings = launch.get_launch_data().get(DL_SETTINGS)
-    if not settings:
-        raise LtiPageError(400, "This launch is not a Deep Linking request.")
-    return settings  # type: ignore[no-any-return]
+    try:
+        settings = deep_link_settings(launch.get_launch_data())
+    except InvalidClaims as exc:
+        raise LtiPageError(400, str(exc)) from exc
+    if settings is None:
+        raise LtiPageError(400, "This launch is not a Deep Linking request: add assignments "
+                                "from the LMS's content selection (\"Add activity\" → ShipLab).")
+    return launch, settings
+
+
+def _settings(request: Request, launch_id: str | None) -> DeepLinkSettings:
+    return _deep_link_launch(request, launch_id)[1]
 
 
 @router.get("/lti/deep-link", include_in_schema=False)
@@ -41,7 +51,7 @@ async def deep_link_picker(request: Request, session: InstructorLaunch) -> Respo
         return refused(exc.message, exc.status)
     return render("deep_link.html", title="Add a ShipLab assignment",
                   assignments=list_assignments(), settings=settings, policies=POLICIES,
-                  multiple=str(settings.get("accept_multiple", True)).lower() != "false")
+                  multiple=settings.accept_multiple, session=session)
 
 
 @router.post("/lti/deep-link", include_in_schema=False)
@@ -73,10 +83,9 @@ async def deep_link_response(
     rt = get_runtime(request)
     base_url = rt.base_url(request)
 
-    def build() -> tuple[str, str, dict]:  # type: ignore[type-arg]
-        launch = restore_launch(rt, session.launch_id or "", base_url)
-        settings = launch.get_launch_data().get(DL_SETTINGS) or {}
-        if not settings.get("accept_multiple", True) and len(chosen) > 1:
+    def build() -> tuple[str, str]:
+        launch, settings = _deep_link_launch(request, session.launch_id)
+        if not settings.accept_multiple and len(chosen) > 1:
             raise LaunchRefused("The LMS accepts one item here: choose a single assignment.")
         resources = []
         for item in chosen:
@@ -92,15 +101,15 @@ async def deep_link_response(
                              .set_custom_params(custom).set_title(item.title)
                              .set_lineitem(line_item))
         deep_link = launch.get_deep_link()
-        return deep_link.get_response_jwt(resources), settings["deep_link_return_url"], settings
+        return deep_link.get_response_jwt(resources), settings.deep_link_return_url
 
     if errors:
         settings = await run_in_threadpool(_settings, request, session.launch_id)
         return render("deep_link.html", 422, title="Add a ShipLab assignment",
                       assignments=list_assignments(), settings=settings, policies=POLICIES,
-                      errors=errors, multiple=True)
+                      errors=errors, multiple=settings.accept_multiple, session=session)
     try:
-        jwt_value, return_url, _ = await run_in_threadpool(build)
+        jwt_value, return_url = await run_in_threadpool(build)
     except LaunchRefused as exc:
         return refused(exc.message, exc.status)
     page = render("deep_link_return.html", title="Returning to the course",
