@@ -156,3 +156,48 @@ def test_the_session_ends_at_its_absolute_lifetime_even_in_use(short_lived: Pair
     dashboard(short_lived.tool, token)  # still in use (valid or not, depending on the launch)
     _at(before, MAX_S + 0.5)  # under IDLE_S since the last use: the lifetime ends it
     assert dashboard(short_lived.tool, token) == 401
+
+
+REDIS_URL = "redis://127.0.0.1:6379/15"
+
+
+def _redis_up() -> bool:
+    try:
+        import redis
+
+        return bool(redis.Redis.from_url(REDIS_URL, socket_connect_timeout=0.5).ping())
+    except Exception:  # noqa: BLE001
+        return False
+
+
+def test_revocation_reaches_every_replica_through_redis(tmp_path: Path) -> None:
+    """Two tool processes on one database and one Redis (SHIPLAB_REDIS_URL): a session opened
+    on one works on the other, and a relaunch or logout on either ends it on both."""
+    if not _redis_up():
+        pytest.skip("no Redis at 127.0.0.1:6379")
+    import redis
+
+    env = {"SHIPLAB_REDIS_URL": REDIS_URL}
+    first = LiveServer(data_dir=tmp_path / "var", env=env)
+    second = LiveServer(data_dir=tmp_path / "var", env=env)
+    platform = TestPlatform()
+    platform.set_tool(first.url)
+    platform.start()
+    try:
+        first.start(timeout_s=START_TIMEOUT_S)
+        second.start(timeout_s=START_TIMEOUT_S)
+        assert shiplab(first, "platforms", "add", *platform.cli_args()).returncode == 0
+        _, teacher = launched(platform, LaunchSpec(user_id="replica-user", roles=[INSTRUCTOR]))
+        digest = hashlib.sha256(teacher.encode()).hexdigest()
+        assert redis.Redis.from_url(REDIS_URL).keys(f"*launch-session:{digest}")
+        assert dashboard(second, teacher) == 200
+        _, learner = launched(platform, LaunchSpec(user_id="replica-user", roles=[LEARNER]))
+        assert dashboard(second, teacher) == 401 and dashboard(first, teacher) == 401
+        assert dashboard(second, learner) == 403  # alive there, as a learner
+        out = httpx.post(f"{second.url}/lti/logout", params={"lt": learner}, timeout=30)
+        assert 'id="signed-out"' in out.text
+        assert dashboard(first, learner) == 401  # 401, not 403: no session at all
+    finally:
+        second.stop()
+        first.stop()
+        platform.stop()
