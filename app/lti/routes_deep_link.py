@@ -30,7 +30,7 @@ def _deep_link_launch(request: Request, launch_id: str | None
         raise LtiPageError(400, "This page needs a Deep Linking launch.")
     launch = restore_launch(rt, launch_id, rt.base_url(request))
     try:
-        settings = deep_link_settings(launch.get_launch_data())
+        settings = deep_link_settings(dict(launch.get_launch_data()))
     except InvalidClaims as exc:
         raise LtiPageError(400, str(exc)) from exc
     if settings is None:
