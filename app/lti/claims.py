@@ -37,7 +37,11 @@ MAX_LIST = 1000
 
 Id = Annotated[str, StringConstraints(min_length=1, max_length=255)]
 Text = Annotated[str, StringConstraints(max_length=255)]
-Url = Annotated[str, StringConstraints(max_length=2048)]
+# given_name + " " + family_name must fit the 255 of owners.name
+HalfText = Annotated[str, StringConstraints(max_length=127)]
+Url = Annotated[str, StringConstraints(max_length=1024)]
+CUSTOM_MAX_CHARS = 128  # lti_links.assignment_id
+MAX_ATTEMPTS = 1000
 
 
 class InvalidClaims(ValueError):
@@ -82,8 +86,8 @@ class LaunchClaims(_Claim):
     iss: Id
     sub: Id
     name: Text | None = None
-    given_name: Text | None = None
-    family_name: Text | None = None
+    given_name: HalfText | None = None
+    family_name: HalfText | None = None
     email: Text | None = None
     deployment_id: Id = Field(validation_alias=AliasChoices(CLAIM + "deployment_id"))
     message_type: Literal["LtiResourceLinkRequest", "LtiDeepLinkingRequest"] = Field(
@@ -107,12 +111,19 @@ class LaunchClaims(_Claim):
         for key in SHIPLAB_CUSTOM:
             value = (custom or {}).get(key)
             if value is not None and (not isinstance(value, str | int | float)
-                                      or len(str(value)) > 255):
+                                      or len(str(value)) > CUSTOM_MAX_CHARS):
                 raise ValueError(f"custom parameter {key!r} must be a short string")
-        maximum = (custom or {}).get("shiplab_score_maximum")
-        if maximum not in (None, "") and not _is_score_maximum(maximum):
+        values = custom or {}
+        maximum = values.get("shiplab_score_maximum")
+        if maximum not in (None, "") and not _number_within(maximum, 1, 1000):
             raise ValueError("custom parameter 'shiplab_score_maximum' must be a number "
                              "from 1 to 1000")
+        attempts = values.get("shiplab_max_attempts")
+        # Not a number means "no limit" (as before); a number must fit (no integer overflow).
+        if _number_within(attempts, float("-inf"), float("inf")) and \
+                not _number_within(attempts, 0, MAX_ATTEMPTS):
+            raise ValueError(f"custom parameter 'shiplab_max_attempts' must be at most "
+                             f"{MAX_ATTEMPTS} (or empty for no limit)")
         return custom
 
     @model_validator(mode="after")
@@ -124,12 +135,13 @@ class LaunchClaims(_Claim):
         return self
 
 
-def _is_score_maximum(value: Any) -> bool:
+def _number_within(value: Any, low: float, high: float) -> bool:
+    """``value`` reads as a number (finite or not) in [low, high]; NaN never is."""
     try:
         number = float(value)
     except (TypeError, ValueError):
         return False
-    return 1 <= number <= 1000
+    return low <= number <= high
 
 
 def _describe(error: ValidationError) -> str:

@@ -49,6 +49,14 @@ CASES: dict[str, tuple[Callable[[Claims], Claims], str]] = {
         _with(**{CLAIM + "custom": {"shiplab_assignment": ["a", "b"]}}), "shiplab_assignment"),
     "custom attempts is an object": (
         _with(**{CLAIM + "custom": {"shiplab_max_attempts": {"n": 3}}}), "shiplab_max_attempts"),
+    "custom attempts overflow an integer": (
+        _with(**{CLAIM + "custom": {"shiplab_max_attempts": "9" * 25}}), "shiplab_max_attempts"),
+    "custom assignment is too long": (
+        _with(**{CLAIM + "custom": {"shiplab_assignment": "a" * 200}}), "shiplab_assignment"),
+    "family_name is too long": (_with(given_name="G" * 200, family_name="F" * 200),
+                                "given_name"),
+    "AGS lineitem URL is too long": (
+        _with(**{AGS: {"lineitem": "http://lms/" + "x" * 2000}}), "lineitem"),
     "custom score maximum is not a number": (
         _with(**{CLAIM + "custom": {"shiplab_score_maximum": "lots"}}), "shiplab_score_maximum"),
     "custom score maximum is infinite": (
