@@ -61,6 +61,10 @@ CASES: dict[str, tuple[Callable[[Claims], Claims], str]] = {
         _with(**{CLAIM + "custom": {"shiplab_score_maximum": "lots"}}), "shiplab_score_maximum"),
     "custom score maximum is infinite": (
         _with(**{CLAIM + "custom": {"shiplab_score_maximum": "inf"}}), "shiplab_score_maximum"),
+    "deployment_id is a list": (_with(**{CLAIM + "deployment_id": ["deployment-1"]}),
+                                "deployment"),
+    "message_type is a list": (_with(**{CLAIM + "message_type": ["LtiResourceLinkRequest"]}),
+                               "message type"),
     "roles is a string": (_with(**{CLAIM + "roles": LEARNER}), "roles"),
     "roles is an object": (_with(**{CLAIM + "roles": {"role": LEARNER}}), "roles"),
     "roles holds numbers": (_with(**{CLAIM + "roles": [1, 2]}), "roles"),
