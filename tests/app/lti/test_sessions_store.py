@@ -1,0 +1,82 @@
+"""The launch-session store on both real backends (SQLite table, Redis): one current session per
+(platform, user), revocation, expiry, and nothing of the token kept in clear."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import time
+import uuid
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+from app.lti.session import LaunchSession
+from app.lti.sessions_store import LaunchSessionStore
+from app.lti.storage import DbKvStore, KvStore, RedisKvStore
+from app.store.db import get_session_factory, migrate
+from tests.app.lti.test_storage import REDIS_URL, _redis_up
+
+SESSION = LaunchSession(owner_id=7, course_id=3, role="mentor", platform_id=1, link_id=5,
+                        launch_id="lti1p3-launch-x", mentees=("s1", "s2"))
+
+
+@pytest.fixture(params=["db", "redis"])
+def store(request: pytest.FixtureRequest, tmp_path: Path) -> Iterator[KvStore]:
+    if request.param == "redis":
+        if not _redis_up():
+            pytest.skip("no Redis at 127.0.0.1:6379")
+        yield RedisKvStore(REDIS_URL)
+        return
+    url = f"sqlite:///{tmp_path / 'kv.db'}"
+    migrate(url)
+    yield DbKvStore(get_session_factory(url))
+
+
+def _user() -> str:
+    return f"user-{uuid.uuid4().hex}"
+
+
+def test_round_trip_and_revoke(store: KvStore) -> None:
+    sessions = LaunchSessionStore(store, idle_s=60, max_s=600)
+    token = sessions.issue(SESSION, subject=_user())
+    assert sessions.read(token) == SESSION
+    assert sessions.revoke(token) is True
+    assert sessions.read(token) is None
+    assert sessions.revoke(token) is False
+    assert sessions.read("not-a-token") is None and sessions.read("x" * 10_000) is None
+
+
+def test_a_new_session_of_the_same_user_supersedes_the_old(store: KvStore) -> None:
+    sessions = LaunchSessionStore(store, idle_s=60, max_s=600)
+    user = _user()
+    old = sessions.issue(SESSION, subject=user)
+    other_platform = sessions.issue(LaunchSession(owner_id=8, course_id=3, role="learner",
+                                                  platform_id=2), subject=user)
+    new = sessions.issue(LaunchSession(owner_id=7, course_id=3, role="learner", platform_id=1),
+                         subject=user)
+    assert sessions.read(old) is None
+    assert sessions.read(new) is not None and sessions.read(new).role == "learner"  # type: ignore[union-attr]
+    assert sessions.read(other_platform) is not None  # another registration: another user
+    sessions.revoke(old)  # revoking a superseded token leaves the current one alone
+    assert sessions.read(new) is not None
+
+
+def test_idle_sessions_expire_and_use_renews_them(store: KvStore) -> None:
+    sessions = LaunchSessionStore(store, idle_s=2, max_s=600)
+    token = sessions.issue(SESSION, subject=_user())
+    for _ in range(3):  # 3 s of use every second: beyond the idle timeout
+        time.sleep(1.0)
+        assert sessions.read(token) is not None
+    time.sleep(2.5)
+    assert sessions.read(token) is None
+
+
+def test_the_store_holds_the_hash_not_the_token(store: KvStore) -> None:
+    sessions = LaunchSessionStore(store, idle_s=60, max_s=600)
+    token = sessions.issue(SESSION, subject=_user())
+    digest = hashlib.sha256(token.encode()).hexdigest()
+    record = store.get("launch-session:" + digest)
+    assert record is not None and token not in json.dumps(record)
+    assert record["session"]["mentees"] == ["s1", "s2"]
