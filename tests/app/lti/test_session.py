@@ -20,7 +20,7 @@ from tests.app.lti.flow import START_TIMEOUT_S, Browser, Pair, launch, shiplab, 
 from tests.support.lti_platform import INSTRUCTOR, LEARNER, LaunchSpec, TestPlatform
 from tests.support.server import LiveServer
 
-IDLE_S, MAX_S = 4, 12
+IDLE_S, MAX_S = 4, 20
 
 
 def launched(platform: TestPlatform, spec: LaunchSpec) -> tuple[str, str]:
@@ -138,7 +138,7 @@ def test_use_renews_the_session_and_idleness_ends_it(short_lived: Pair) -> None:
     for offset in (2, 4, 6):
         _at(start, offset)
         assert dashboard(short_lived.tool, token) == 200, offset
-    # ... and left alone longer than that, it is gone
+    # ... and left alone longer than that, it is gone (well before MAX_S)
     _at(start, 6 + IDLE_S + 1.5)
     assert dashboard(short_lived.tool, token) == 401
 
@@ -148,11 +148,11 @@ def test_the_session_ends_at_its_absolute_lifetime_even_in_use(short_lived: Pair
     _, token = launched(short_lived.platform,
                         LaunchSpec(user_id="sess-max", roles=[INSTRUCTOR], with_nrps=False))
     start = time.monotonic()
-    assert start - before < MAX_S - 8, "launch too slow for this test's margins"
-    for offset in (2, 4, 6, 8):
+    assert start - before < MAX_S - 16, "launch too slow for this test's margins"
+    for offset in range(2, 17, 2):  # used every 2 s: never idle for IDLE_S
         _at(start, offset)
         assert dashboard(short_lived.tool, token) == 200, offset
-    _at(start, 10)
+    _at(start, 18)
     dashboard(short_lived.tool, token)  # still in use (valid or not, depending on the launch)
     _at(before, MAX_S + 0.5)  # under IDLE_S since the last use: the lifetime ends it
     assert dashboard(short_lived.tool, token) == 401
