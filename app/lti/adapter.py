@@ -64,8 +64,8 @@ class LtiRequest(PyltiRequest):
 @dataclass
 class CookieJar(CookieService):
     """pylti1p3's cookie service. Cookies are ``SameSite=None; Secure; Partitioned`` (CHIPS), so
-    they survive in LMS iframes where the browser still allows partitioned cookies; the launch
-    never depends on them (platform storage and signed launch tokens cover the rest)."""
+    they survive in LMS iframes where the browser keeps partitioned cookies (Chromium, Firefox);
+    where it keeps none (Safari), the launch binds otherwise (``app.lti.launch.Binding``)."""
 
     request: LtiRequest
     pending: list[tuple[str, str, int | None]] = field(default_factory=list)
@@ -78,6 +78,10 @@ class CookieJar(CookieService):
 
     def set_cookie(self, name: str, value: str | int, exp: int | None = 3600) -> None:
         self.pending.append((self._name(name), str(value), exp))
+
+    def expire(self, name: str) -> None:
+        """Delete a cookie set by ``set_cookie`` (same attributes, ``Max-Age=0``)."""
+        self.pending.append((self._name(name), "", 0))
 
     def apply(self, response: Response) -> Response:
         for name, value, max_age in self.pending:

@@ -5,9 +5,14 @@ Hardening beyond pylti1p3 (see docs/lms/*.md, "Security"):
 - the state is a database row created at login; it holds the nonce, expires after
   ``state_ttl_s`` and is consumed atomically at launch, so a nonce (and a state) is accepted once;
 - each accepted id_token's hash is kept until it expires: the same id_token is refused twice;
-- the state is bound to the browser: by pylti1p3's state cookie, or — where the platform offers
-  LTI platform storage and third-party cookies are blocked — by a random binding secret stored in
-  the platform's frame (``lti.put_data``) and read back after the launch (``lti.get_data``);
+- the launch is bound to the browser that completes it (docs/security.md, "Launch state in
+  frames"): by the state cookie (``Secure; SameSite=None; Partitioned``, so it survives in LMS
+  frames of browsers that keep partitioned cookies); where the browser kept no cookie and the
+  platform offers LTI platform storage, by a binding secret stored in the platform's frame
+  (``lti.put_data``) and read back after the launch (``lti.get_data``) together with a one-time
+  confirmation secret that only the launch page served to the posting browser carries; where
+  neither exists (Safari in Moodle's frame), the id_token must have been posted by the platform's
+  own authorisation page (``Origin``) and the session goes only to the browser that posted it;
 - the signature is checked with an explicit algorithm list (no ``none``), the audience against
   the client id, ``exp``/``iat`` with a small leeway, required claims present;
 - unknown deployment ids follow ``SHIPLAB_LTI_UNKNOWN_DEPLOYMENT`` (reject by default);
@@ -103,10 +108,12 @@ class LoginResult:
     cookies: CookieJar
     storage_target: str | None = None
     binding: str | None = None
-    check_cookies_html: str | None = None
 
 
-def login(rt: LtiRuntime, req: LtiRequest, base_url: str, *, framed: bool) -> LoginResult:
+def login(rt: LtiRuntime, req: LtiRequest, base_url: str) -> LoginResult:
+    """Start the OIDC login. No cookie check: whatever the browser keeps in the LMS frame, the
+    launch finds a binding (cookie, platform storage or the platform's posting page), so a
+    check could only send browsers that would work to a new window."""
     params = req.params
     for name in ("iss", "login_hint", "target_link_uri"):
         if not params.get(name):
@@ -128,15 +135,8 @@ def login(rt: LtiRuntime, req: LtiRequest, base_url: str, *, framed: bool) -> Lo
     oidc = ShipLabOIDCLogin(req, conf, StoreSessionService(req, storage), cookies,
                             launch_data_storage=storage)
     storage_target = params.get("lti_storage_target") or None
-    new_window = bool(params.get("lti1p3_new_window"))
-    if framed and not storage_target and not new_window:
-        # pylti1p3's check: if the iframe cannot keep cookies, offer "open in a new window".
-        oidc.enable_check_cookies(
-            main_msg="Your browser blocks cookies in this embedded frame.",
-            click_msg="Open ShipLab in a new window.", loading_msg="Loading ShipLab…")
-        return LoginResult(auth_url="", state="", cookies=cookies,
-                           check_cookies_html=oidc.redirect(f"{base_url}/lti/launch"))
     try:
+        # pylti1p3 sets the state cookie here (CookieJar makes it Partitioned).
         redirect = oidc.get_redirect_object(f"{base_url}/lti/launch")
     except (OIDCException, LtiException) as exc:
         raise LaunchRefused(str(exc)) from exc
@@ -155,9 +155,31 @@ def login(rt: LtiRuntime, req: LtiRequest, base_url: str, *, framed: bool) -> Lo
 
 
 def new_window_url(base_url: str, login_params: dict[str, Any]) -> str:
+    """The login again, top-level (first-party cookies), without platform storage. Platforms
+    that accept a login hint once (Moodle) refuse it: there the user relaunches from the
+    course."""
     params = {k: v for k, v in login_params.items() if k != "lti_storage_target"}
-    params["lti1p3_new_window"] = "1"
     return f"{base_url}/lti/login?{urlencode(params)}"
+
+
+def url_origin(url: str) -> str:
+    parsed = urlparse(url)
+    return f"{parsed.scheme}://{parsed.netloc}"
+
+
+def confirmation_hash(binding_hash: str | None, confirm_secret: str) -> str:
+    """What a platform-storage confirmation must match: the binding put into the platform's
+    storage at login *and* the one-time secret of the launch page (served only to the browser
+    that posted the id_token). Either alone is worthless."""
+    return sha256(f"{binding_hash or ''}:{confirm_secret}")
+
+
+class Binding:
+    """How a launch proves that the browser completing it is the one it belongs to."""
+
+    COOKIE = "cookie"  # the state cookie came back with the id_token
+    PLATFORM_STORAGE = "platform-storage"  # lti.get_data, then /lti/launch/confirm
+    PLATFORM_PAGE = "platform-page"  # no storage at all: posted by the platform's auth page
 
 
 # ---- launch --------------------------------------------------------------------------------
@@ -169,7 +191,12 @@ class ShipLabMessageLaunch(MessageLaunch[LtiRequest, DbToolConf, StoreSessionSer
     base_url: str
     state_row: LtiLoginState
     platform: PlatformInfo
-    needs_storage_binding: bool = False
+    binding: str = Binding.COOKIE
+    confirm_secret: str | None = None  # platform storage: carried by the launch page only
+
+    @property
+    def needs_storage_binding(self) -> bool:
+        return self.binding == Binding.PLATFORM_STORAGE
 
     def _get_request_param(self, key: str) -> str:
         return self._request.get_param(key)
@@ -184,6 +211,7 @@ class ShipLabMessageLaunch(MessageLaunch[LtiRequest, DbToolConf, StoreSessionSer
             self.validate_state()
             self.validate_jwt_format()
             self.validate_registration()
+            self.validate_posting_page()
             self.validate_jwt_signature()
             self.validate_deployment()
             self.validate_required_claims()
@@ -212,14 +240,32 @@ class ShipLabMessageLaunch(MessageLaunch[LtiRequest, DbToolConf, StoreSessionSer
         if _aware(row.expires_at) <= utcnow():
             raise LaunchRefused("the login state expired; launch again from the course")
         self.state_row = row
-        if self._cookie_service.get_cookie(state) == state:
+        cookie = self._cookie_service.get_cookie(state)
+        if cookie and secrets.compare_digest(cookie, state):
+            self.binding = Binding.COOKIE
+        elif row.storage_target and row.binding_hash:
+            self.binding = Binding.PLATFORM_STORAGE  # proven after the launch via lti.get_data
+            self.confirm_secret = secrets.token_urlsafe(32)
+        else:
+            self.binding = Binding.PLATFORM_PAGE  # checked by validate_posting_page
+        return self
+
+    def validate_posting_page(self) -> ShipLabMessageLaunch:
+        """Without cookie or storage nothing ties the login to this browser; what remains is
+        who posted the id_token. A cross-site page (login CSRF: an attacker's id_token pushed
+        into the victim's browser) cannot send the platform's ``Origin``; only the platform's
+        own authorisation page, answering for the user logged in there, can."""
+        if self.binding != Binding.PLATFORM_PAGE:
             return self
-        if row.storage_target and row.binding_hash:
-            self.needs_storage_binding = True  # proven after the launch via lti.get_data
-            return self
-        raise LaunchRefused(
-            "State not found in this browser (its cookie was blocked in the LMS frame)",
-            new_window_url=new_window_url(self.base_url, row.login_params))
+        expected = url_origin(self.platform.auth_login_url)
+        posted_by = self._request.headers.get("origin", "")
+        if posted_by != expected:
+            raise LaunchRefused(
+                "State not found in this browser (it kept no cookie for ShipLab), and the "
+                f"launch was not posted by the platform's own page (Origin {posted_by or 'none'}"
+                f", expected {expected})", 401,
+                new_window_url=new_window_url(self.base_url, self.state_row.login_params))
+        return self
 
     def validate_registration(self) -> ShipLabMessageLaunch:
         super().validate_registration()
@@ -288,12 +334,16 @@ class ShipLabMessageLaunch(MessageLaunch[LtiRequest, DbToolConf, StoreSessionSer
         if not nonce or not secrets.compare_digest(str(nonce), self.state_row.nonce):
             raise LaunchRefused("nonce does not match the login (replayed or forged id_token)",
                                 401)
+        # The storage binding becomes its confirmation hash (binding + this launch page's
+        # secret) in the same update; any other launch needs no later confirmation.
+        confirm = (confirmation_hash(self.state_row.binding_hash, self.confirm_secret)
+                   if self.confirm_secret else None)
         with self.rt.factory() as db:
             consumed = db.execute(
                 update(LtiLoginState)
                 .where(LtiLoginState.state == self.state_row.state,
                        LtiLoginState.used_at.is_(None))
-                .values(used_at=utcnow(), launch_id=self._launch_id))
+                .values(used_at=utcnow(), launch_id=self._launch_id, binding_hash=confirm))
             db.commit()
         if consumed.rowcount != 1:
             raise LaunchRefused("this nonce was already used (replayed launch)", 401)
@@ -369,17 +419,22 @@ def restore_launch(rt: LtiRuntime, launch_id: str, base_url: str) -> ShipLabMess
     return launch
 
 
-def confirm_storage_binding(rt: LtiRuntime, state: str, binding: str) -> str:
-    """Second half of a platform-storage launch: the binding read back from the platform's
-    storage proves this browser started the login. Returns the launch id (once)."""
+def confirm_storage_binding(rt: LtiRuntime, state: str, binding: str,
+                            confirm_secret: str) -> str:
+    """Second half of a platform-storage launch. The binding read back from the platform's
+    storage proves this browser started the login; the confirmation secret, served only in the
+    launch page answering the id_token POST, proves it also completed it. Returns the launch id
+    (once)."""
     with rt.factory() as db:
         row = db.get(LtiLoginState, state)
         if row is None or row.launch_id is None or row.binding_hash is None:
             raise LaunchRefused("State not found: nothing to confirm for this launch")
         if _aware(row.expires_at) <= utcnow():
             raise LaunchRefused("the login state expired; launch again from the course")
-        if not secrets.compare_digest(row.binding_hash, sha256(binding)):
-            raise LaunchRefused("state mismatch: this browser did not start the login", 401)
+        expected = confirmation_hash(sha256(binding), confirm_secret)
+        if not secrets.compare_digest(row.binding_hash, expected):
+            raise LaunchRefused("state mismatch: this browser did not start and complete this "
+                                "launch", 401)
         done = db.execute(update(LtiLoginState).where(
             LtiLoginState.state == state, LtiLoginState.binding_hash == row.binding_hash)
             .values(binding_hash=None))

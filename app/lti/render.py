@@ -24,28 +24,18 @@ def render(name: str, status_code: int = 200, **context: Any) -> HTMLResponse:
     return response
 
 
-def page_csp(request: Any, *, form_action: tuple[str, ...] = (),
-             script_hashes: tuple[str, ...] = ()) -> str:
+def page_csp(request: Any, *, form_action: tuple[str, ...] = ()) -> str:
     """The lab's CSP, widened only where an LTI page must: posting the Deep Linking response to
-    the platform, or pylti1p3's inline cookie-check script (allowed by its hash)."""
+    the platform (from inside its frame, where the platform accepts it). No inline script on
+    any LTI page, so no hash or nonce either."""
     from app.web.security import frame_ancestors
 
-    scripts = " ".join(["'self'", *(f"'sha256-{h}'" for h in script_hashes)])
     return "; ".join([
-        "default-src 'self'", f"script-src {scripts}", "style-src 'self' 'unsafe-inline'",
+        "default-src 'self'", "script-src 'self'", "style-src 'self' 'unsafe-inline'",
         "img-src 'self' data:", "connect-src 'self'", "object-src 'none'", "base-uri 'self'",
         "form-action " + " ".join(["'self'", *form_action]),
         "frame-ancestors " + " ".join(frame_ancestors(request.app)),
     ])
-
-
-def inline_script_hashes(html_text: str) -> tuple[str, ...]:
-    import base64
-    import hashlib
-    import re
-
-    bodies = re.findall(r"<script[^>]*>(.*?)</script>", html_text, flags=re.S)
-    return tuple(base64.b64encode(hashlib.sha256(b.encode()).digest()).decode() for b in bodies)
 
 
 def refused(message: str, status_code: int, new_window_url: str | None = None) -> HTMLResponse:

@@ -3,24 +3,25 @@
 from __future__ import annotations
 
 from typing import Annotated
-from urllib.parse import urlparse
 
 from fastapi import APIRouter, Depends, Request
 from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import JSONResponse, RedirectResponse, Response
 
-from app.lti.adapter import LtiRequest, set_partitioned_cookie
+from app.lti.adapter import CookieJar, LtiRequest, set_partitioned_cookie
 from app.lti.identity import open_session
 from app.lti.launch import (
+    Binding,
     LaunchRefused,
     ShipLabMessageLaunch,
     confirm_storage_binding,
     login,
     new_window_url,
     restore_launch,
+    url_origin,
     validate_launch,
 )
-from app.lti.render import inline_script_hashes, page_csp, refused, render
+from app.lti.render import refused, render
 from app.lti.runtime import LtiRuntime, get_runtime
 from app.lti.session import TOKEN_COOKIE, LaunchSession, add_token
 
@@ -28,34 +29,19 @@ router = APIRouter(tags=["lti"])
 Runtime = Annotated[LtiRuntime, Depends(get_runtime)]
 
 
-def _framed(request: Request) -> bool:
-    return request.headers.get("sec-fetch-dest") in ("iframe", "frame")
-
-
-def _origin(url: str) -> str:
-    parsed = urlparse(url)
-    return f"{parsed.scheme}://{parsed.netloc}"
-
-
 @router.api_route("/lti/login", methods=["GET", "POST"], include_in_schema=False)
 async def lti_login(request: Request, rt: Runtime) -> Response:
     base_url = rt.base_url(request)
     req = await LtiRequest.from_request(request, secure=base_url.startswith("https://"))
     try:
-        result = await run_in_threadpool(login, rt, req, base_url, framed=_framed(request))
+        result = await run_in_threadpool(login, rt, req, base_url)
     except LaunchRefused as exc:
         return refused(exc.message, exc.status)
-    if result.check_cookies_html is not None:
-        page = Response(result.check_cookies_html, media_type="text/html")
-        page.headers["Content-Security-Policy"] = page_csp(
-            request, script_hashes=inline_script_hashes(result.check_cookies_html))
-        page.headers["Cache-Control"] = "no-store"
-        return result.cookies.apply(page)
     if result.storage_target and result.binding:
         page = render("login_storage.html", title="Connecting", auth_url=result.auth_url,
                       state=result.state, binding=result.binding,
                       storage_target=result.storage_target,
-                      platform_origin=_origin(result.auth_url),
+                      platform_origin=url_origin(result.auth_url),
                       new_window_url=new_window_url(base_url, dict(req.params)))
         return result.cookies.apply(page)
     # LMSs keep their session cookie SameSite=Lax: a GET redirect reaches their auth endpoint.
@@ -115,13 +101,23 @@ async def lti_launch(request: Request, rt: Runtime) -> Response:
         location, launch = await run_in_threadpool(work)
     except LaunchRefused as exc:
         return refused(exc.message, exc.status, exc.new_window_url)
+    row = launch.state_row
     if not location:
-        row = launch.state_row
-        platform_origin = _origin(launch.platform.auth_login_url)
         return render("launch_storage.html", title="Checking launch", state=row.state,
-                      storage_target=row.storage_target, platform_origin=platform_origin,
+                      confirm=launch.confirm_secret, storage_target=row.storage_target,
+                      platform_origin=url_origin(launch.platform.auth_login_url),
                       new_window_url=new_window_url(base_url, row.login_params))
-    return _redirect_with_session(location)
+    response = _redirect_with_session(location)
+    return expire_state_cookie(response, row.state) if launch.binding == Binding.COOKIE \
+        else response
+
+
+def expire_state_cookie(response: Response, state: str) -> Response:
+    """The login's state cookie has done its job: delete it (with the attributes it was set
+    with, Partitioned included, or the frame's partition would keep it)."""
+    jar = CookieJar(LtiRequest({}, {}, True))
+    jar.expire(state)
+    return jar.apply(response)
 
 
 @router.post("/lti/launch/confirm", include_in_schema=False)
@@ -129,11 +125,12 @@ async def lti_launch_confirm(request: Request, rt: Runtime) -> Response:
     base_url = rt.base_url(request)
     form = await request.form()
     state, binding = str(form.get("state") or ""), str(form.get("binding") or "")
-    if not state or not binding:
+    confirm = str(form.get("confirm") or "")
+    if not state or not binding or not confirm:
         return refused("state mismatch: the course page did not return this launch's state", 400)
 
     def work() -> str:
-        launch_id = confirm_storage_binding(rt, state, binding)
+        launch_id = confirm_storage_binding(rt, state, binding, confirm)
         launch = restore_launch(rt, launch_id, base_url)
         return _finish(rt, launch, base_url)
 
