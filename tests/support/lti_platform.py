@@ -183,6 +183,13 @@ class TestPlatform:
         self.registration_tokens: set[str] = set()
         self.registrations: list[dict[str, Any]] = []
         self.token_requests = 0
+        # Like Moodle: a Deep Linking response counts only when posted from inside the frame
+        # that the request was opened in (Sec-Fetch-Dest iframe); every post is recorded.
+        self.deep_link_frames_only = False
+        self.deep_link_posts: list[dict[str, str]] = []
+        # Referrer-Policy of the authorisation page: "no-referrer" makes browsers post the
+        # id_token with Origin: null (the tool then cannot tell who posted it).
+        self.auth_referrer_policy: str | None = None
         self.app = self._build_app()
         self._server: uvicorn.Server | None = None
         self._thread: threading.Thread | None = None
@@ -379,7 +386,10 @@ class TestPlatform:
             msg.set_extra_claims({"https://purl.imsglobal.org/spec/lti/claim/tool_platform": {
                 "guid": "test-platform", "name": "ShipLab test LMS",
                 "product_family_code": "shiplab-test"}})
-            return msg.lti_launch()
+            answer = msg.lti_launch()
+            if platform.auth_referrer_policy:
+                answer.headers["Referrer-Policy"] = platform.auth_referrer_policy
+            return answer
 
         @app.post("/token")
         async def token(request: Request) -> JSONResponse:
@@ -528,6 +538,11 @@ class TestPlatform:
         @app.post("/deep-link-return")
         async def deep_link_return(request: Request) -> Response:
             form = {k: v for k, v in (await request.form()).items() if isinstance(v, str)}
+            dest = request.headers.get("sec-fetch-dest", "")
+            platform.deep_link_posts.append({"dest": dest})
+            if platform.deep_link_frames_only and dest != "iframe":
+                # Moodle answers, but its activity form (in the modal frame) stays empty.
+                return HTMLResponse("<p id='dl-ignored'>Nothing was added.</p>")
             try:
                 items = platform.conf().validate_deeplinking_resp(form)
                 claims = jwt.decode(form["JWT"], options={"verify_signature": False})
