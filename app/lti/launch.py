@@ -28,6 +28,7 @@ import logging
 import secrets
 from dataclasses import dataclass
 from datetime import UTC, datetime, timedelta
+from enum import StrEnum
 from typing import Any
 from urllib.parse import parse_qs, urlencode, urlparse
 
@@ -174,7 +175,7 @@ def confirmation_hash(binding_hash: str | None, confirm_secret: str) -> str:
     return sha256(f"{binding_hash or ''}:{confirm_secret}")
 
 
-class Binding:
+class Binding(StrEnum):
     """How a launch proves that the browser completing it is the one it belongs to."""
 
     COOKIE = "cookie"  # the state cookie came back with the id_token
@@ -191,7 +192,7 @@ class ShipLabMessageLaunch(MessageLaunch[LtiRequest, DbToolConf, StoreSessionSer
     base_url: str
     state_row: LtiLoginState
     platform: PlatformInfo
-    binding: str = Binding.COOKIE
+    binding: Binding = Binding.COOKIE
     confirm_secret: str | None = None  # platform storage: carried by the launch page only
 
     @property
@@ -240,8 +241,7 @@ class ShipLabMessageLaunch(MessageLaunch[LtiRequest, DbToolConf, StoreSessionSer
         if _aware(row.expires_at) <= utcnow():
             raise LaunchRefused("the login state expired; launch again from the course")
         self.state_row = row
-        cookie = self._cookie_service.get_cookie(state)
-        if cookie and secrets.compare_digest(cookie, state):
+        if self._cookie_service.get_cookie(state) == state:
             self.binding = Binding.COOKIE
         elif row.storage_target and row.binding_hash:
             self.binding = Binding.PLATFORM_STORAGE  # proven after the launch via lti.get_data
@@ -258,7 +258,7 @@ class ShipLabMessageLaunch(MessageLaunch[LtiRequest, DbToolConf, StoreSessionSer
         if self.binding != Binding.PLATFORM_PAGE:
             return self
         expected = url_origin(self.platform.auth_login_url)
-        posted_by = self._request.headers.get("origin", "")
+        posted_by = self._request.headers.get("origin", "")[:200]
         if posted_by != expected:
             raise LaunchRefused(
                 "State not found in this browser (it kept no cookie for ShipLab), and the "
