@@ -244,7 +244,7 @@ def test_no_cookie_platform_storage_launch_and_a_run(lms: TestPlatform, tool: Li
     assert ("bf-ps",) in owners
 
 
-def test_storage_frame_named_by_lti_capabilities_is_used(lms: TestPlatform, tool: LiveServer,
+def test_storage_frame_named_by_lti_capabilities_is_used(lms: TestPlatform,
                                                          no_frame_cookies: Any) -> None:
     """The platform answers lti.capabilities with a post_message_forwarding frame and answers
     no storage message itself: the launch works only by following the capabilities answer."""
@@ -254,8 +254,7 @@ def test_storage_frame_named_by_lti_capabilities_is_used(lms: TestPlatform, tool
     assert len(sent.cookies_sent("/lti/launch/confirm")) == 1
 
 
-def test_new_window_is_the_last_resort(lms: TestPlatform, tool: LiveServer,
-                                       no_frame_cookies: Any) -> None:
+def test_new_window_is_the_last_resort(lms: TestPlatform, no_frame_cookies: Any) -> None:
     """An LMS whose authorisation page posts with ``Referrer-Policy: no-referrer`` (Origin null):
     without cookie or storage nothing binds the launch to this browser, so it is refused with
     "Open ShipLab in a new window"; top-level, the cookie binds and the launch completes."""
