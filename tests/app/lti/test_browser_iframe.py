@@ -271,3 +271,22 @@ def test_new_window_is_the_last_resort(lms: TestPlatform, no_frame_cookies: Any)
         assert "/lti/assignment" in popup.url and "Browser bf-nw" in popup.content()
     finally:
         lms.auth_referrer_policy = None
+
+
+def test_sign_out_button_in_a_frame_without_cookies_ends_the_session(
+        lms: TestPlatform, tool: LiveServer, no_frame_cookies: Any) -> None:
+    """The button's form carries the token from the token script (a cookie would not be enough
+    for a POST, and there is none here); afterwards the token opens nothing."""
+    from urllib.parse import parse_qs, urlparse
+
+    import httpx
+
+    page, frame, _ = open_course(no_frame_cookies, lms, learner("bf-signout", "bf-signout"))
+    inner = tool_frame(page, "/lti/assignment")
+    assert inner.evaluate(PROBE_JS) == ""
+    token = parse_qs(urlparse(inner.url).query)["lt"][0]
+    assignment = f"{tool.url}/lti/assignment"
+    assert httpx.get(assignment, params={"lt": token}, timeout=30).status_code == 200
+    frame.locator("#lti-logout button").click()
+    frame.locator("#signed-out").wait_for(timeout=20000)
+    assert httpx.get(assignment, params={"lt": token}, timeout=30).status_code == 401

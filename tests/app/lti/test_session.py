@@ -201,20 +201,3 @@ def test_revocation_reaches_every_replica_through_redis(tmp_path: Path) -> None:
         second.stop()
         first.stop()
         platform.stop()
-
-
-def test_sign_out_button_in_the_lms_frame_ends_the_session(pair: Pair, browser) -> None:  # type: ignore[no-untyped-def]
-    """A real browser, cross-site iframe without cookies: the button's form gets the token from
-    the token script (the cookie is not enough for a POST), and the session is over."""
-    from urllib.parse import parse_qs, urlparse
-
-    from tests.app.lti.test_browser_iframe import launch_in_frame
-
-    context, page, frame, inner = launch_in_frame(pair, browser, "signout", "parent")
-    token = parse_qs(urlparse(inner.url).query)["lt"][0]
-    assignment = f"{pair.tool.url}/lti/assignment"
-    assert httpx.get(assignment, params={"lt": token}, timeout=30).status_code == 200
-    frame.locator("#lti-logout button").click()
-    frame.locator("#signed-out").wait_for(timeout=20000)
-    assert httpx.get(assignment, params={"lt": token}, timeout=30).status_code == 401
-    context.close()
