@@ -21,6 +21,7 @@ from app.api.limits import BodySizeLimitMiddleware
 from app.api.problems import install_problem_handlers
 from app.core import log_redaction
 from app.core.config import Settings, get_settings
+from app.core.private_files import ensure_private_dir
 from app.store.db import migrate
 
 SESSION_COOKIE = "shiplab_session"
@@ -53,6 +54,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     settings = settings or get_settings()
     sys.setswitchinterval(GIL_SWITCH_INTERVAL_S)
     log_redaction.install()
+    ensure_private_dir(settings.data_dir)  # secret key, LTI keys, SQLite: 0700/0600
     migrate(str(settings.database_url))
     app = FastAPI(title="ShipLab", version="1", description=DESCRIPTION,
                   openapi_url="/openapi.json", docs_url="/docs", redoc_url="/redoc")

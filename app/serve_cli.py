@@ -21,6 +21,7 @@ def run(args: argparse.Namespace) -> int:
     from pydantic import ValidationError
 
     from app.core.config import InsecureSettings, get_settings
+    from app.core.private_files import ensure_private_dir
     from app.lti.keys import KeyConfigError
     from app.store.db import dispose_all, migrate
 
@@ -36,6 +37,7 @@ def run(args: argparse.Namespace) -> int:
         # respawning workers that die at start, and the process would never exit.
         print(f"shiplab serve: configuration error: {exc}", file=sys.stderr, flush=True)
         return 2
+    ensure_private_dir(settings.data_dir)
     migrate(str(settings.database_url))
     dispose_all()  # do not hand open connections to forked workers
     print(f"ShipLab on http://{args.host}:{args.port} (env={settings.env}, "

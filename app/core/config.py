@@ -32,7 +32,9 @@ class InsecureSettings(RuntimeError):
 
 def _load_or_create_dev_secret(data_dir: Path) -> str:
     """Read ``<data_dir>/secret_key``, creating it (0600) exactly once even under a race."""
-    data_dir.mkdir(parents=True, exist_ok=True)
+    from app.core.private_files import ensure_private_dir
+
+    ensure_private_dir(data_dir)
     path = data_dir / SECRET_FILE_NAME
     try:
         fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)

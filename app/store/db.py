@@ -9,6 +9,7 @@ psycopg 3).
 from __future__ import annotations
 
 import fcntl
+import os
 import threading
 import zlib
 from collections.abc import Callable, Iterator
@@ -21,6 +22,8 @@ from sqlalchemy import Engine, create_engine, event, text
 from sqlalchemy.engine import make_url
 from sqlalchemy.orm import Session, sessionmaker
 from starlette.concurrency import run_in_threadpool
+
+from app.core.private_files import create_private_file, ensure_private_dir, open_private
 
 T = TypeVar("T")
 
@@ -56,12 +59,19 @@ def _json_text(value: object) -> str:
     return orjson.dumps(value).decode()
 
 
+def _private_sqlite_file(database: Path) -> None:
+    """The database's directory 0700 and the file 0600 before SQLite opens it: SQLite gives the
+    -wal, -shm and -journal files the database file's mode, so they stay private too."""
+    ensure_private_dir(database.parent)
+    create_private_file(database)
+
+
 def make_engine(url: str) -> Engine:
     url = normalise_url(url)
     parsed = make_url(url)
     if parsed.get_backend_name() == "sqlite":
         if parsed.database and parsed.database != ":memory:":
-            Path(parsed.database).parent.mkdir(parents=True, exist_ok=True)
+            _private_sqlite_file(Path(parsed.database))
         engine = create_engine(
             url,
             connect_args={"check_same_thread": False, "timeout": SQLITE_BUSY_TIMEOUT_MS / 1000},
@@ -200,7 +210,7 @@ def migrate(url: str) -> None:
                 command.upgrade(config, "head")
             return
         lock_path = Path(database + ".migrate.lock")
-        with lock_path.open("a") as lock_file:
+        with os.fdopen(open_private(lock_path), "a") as lock_file:
             fcntl.flock(lock_file, fcntl.LOCK_EX)
             try:
                 with engine.begin() as connection:
