@@ -17,6 +17,8 @@ from typing import Literal
 from pydantic import Field, model_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
+from app.core.secret_quality import MIN_SECRET_BITS, estimated_bits
+
 SECRET_FILE_NAME = "secret_key"
 MIN_SECRET_CHARS = 32
 # Values that show up in sample configs and tutorials; never accepted outside dev.
@@ -58,6 +60,19 @@ def is_placeholder_secret(value: str | None) -> bool:
     return stripped.lower() in PLACEHOLDER_SECRETS or len(stripped) < MIN_SECRET_CHARS
 
 
+def secret_problem(value: str | None) -> str | None:
+    """Why ``value`` is not a usable secret outside dev, or None when it is."""
+    if is_placeholder_secret(value):
+        return f"must be set to a random value of at least {MIN_SECRET_CHARS} characters"
+    assert value is not None
+    bits = estimated_bits(value.strip())
+    if bits < MIN_SECRET_BITS:
+        return (f"looks guessable: repeated or sequential characters, about {bits:.0f} bits "
+                f"estimated where {MIN_SECRET_BITS} are needed (generate one with python3 -c "
+                "'import secrets; print(secrets.token_urlsafe(48))')")
+    return None
+
+
 class Settings(BaseSettings):
     model_config = SettingsConfigDict(env_prefix="SHIPLAB_", extra="ignore")
 
@@ -93,12 +108,9 @@ class Settings(BaseSettings):
         # Outside dev a secret that was given must be a real one; prod must be given one
         # (test may generate one, like dev, so a test run needs no configuration).
         given = self.secret_key is not None
-        if (self.env == "prod" or (self.env != "dev" and given)) \
-                and is_placeholder_secret(self.secret_key):
-            raise InsecureSettings(
-                "SHIPLAB_SECRET_KEY must be set to a random value of at least "
-                f"{MIN_SECRET_CHARS} characters when SHIPLAB_ENV={self.env}"
-            )
+        problem = secret_problem(self.secret_key)
+        if (self.env == "prod" or (self.env != "dev" and given)) and problem:
+            raise InsecureSettings(f"SHIPLAB_SECRET_KEY {problem}; SHIPLAB_ENV={self.env}")
         if not self.secret_key:
             self.secret_key = _load_or_create_dev_secret(self.data_dir)
         return self

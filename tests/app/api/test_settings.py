@@ -1,7 +1,9 @@
-"""Settings: dev secret generated once (0600), prod refuses missing or placeholder secrets."""
+"""Settings: dev secret generated once (0600), prod refuses missing, placeholder or guessable
+secrets."""
 
 from __future__ import annotations
 
+import secrets
 import stat
 from pathlib import Path
 
@@ -20,7 +22,8 @@ def test_dev_secret_is_generated_once_with_private_mode(tmp_path: Path) -> None:
     assert first.database_url == f"sqlite:///{tmp_path / 'shiplab.db'}"
 
 
-@pytest.mark.parametrize("secret", [None, "", "changeme", "secret", "short-but-not-placeholder"])
+@pytest.mark.parametrize("secret", [None, "", "changeme", "secret", "short-but-not-placeholder",
+                                    "a" * 36, "Zq3!" * 9])
 def test_prod_refuses_missing_or_placeholder_secret(tmp_path: Path, secret: str | None) -> None:
     with pytest.raises(InsecureSettings):
         Settings(env="prod", data_dir=tmp_path, secret_key=secret)
@@ -38,7 +41,7 @@ def test_test_env_refuses_a_placeholder_secret_but_may_generate_one(
 
 
 def test_prod_accepts_a_real_secret(tmp_path: Path) -> None:
-    settings = Settings(env="prod", data_dir=tmp_path, secret_key="k" * 16 + "Zq3!" * 8,
+    settings = Settings(env="prod", data_dir=tmp_path, secret_key=secrets.token_urlsafe(32),
                         base_url="https://lab.example.org/")
     assert settings.is_https and settings.base_url == "https://lab.example.org"
 
