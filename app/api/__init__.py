@@ -14,7 +14,11 @@ if TYPE_CHECKING:
 
 def install(app: FastAPI) -> None:
     from app.api import health, routers
+    from app.api.json_body import RequireJsonBodyMiddleware
 
     app.include_router(health.router)
-    for router in routers.all_routers():
+    api_routers = routers.all_routers()
+    routers.document_json_bodies(api_routers)
+    for router in api_routers:
         app.include_router(router)
+    app.add_middleware(RequireJsonBodyMiddleware)

@@ -35,6 +35,7 @@ _TEXT = {
     404: "not found (or not yours)",
     409: "conflicting request",
     413: "request body too large",
+    415: "the body is not sent as JSON (Content-Type must be application/json)",
     422: "invalid request: `errors` lists each field path",
     503: "too many simulations in progress, or the run took too long",
 }
