@@ -25,7 +25,8 @@ CourseKey = Annotated[str, Path(min_length=1, max_length=128)]
 async def list_course_runs(
     course_key: CourseKey, db: DbSession, token: RequiredToken,
     limit: Annotated[int, Query(ge=1, le=service.MAX_PAGE)] = 20,
-    cursor: Annotated[str | None, Query(max_length=32)] = None,
+    cursor: Annotated[str | None, Query(pattern=service.CURSOR_PATTERN,
+                                        description="next_cursor of the previous page")] = None,
 ) -> dict[str, Any]:
     require_scope(token, repo.SCOPE_RUNS_READ)
     course = await run_in_threadpool(require_course, db, token, course_key)

@@ -15,6 +15,7 @@ import json
 from starlette.types import ASGIApp, Receive, Scope, Send
 
 from app.api.problems import PROBLEM_MEDIA_TYPE, problem_body
+from app.api.routers import MethodIndex, serves
 
 BODY_METHODS = frozenset({"POST", "PUT", "PATCH"})
 API_PREFIX = "/api/"
@@ -35,12 +36,16 @@ def _refusal(content_type: str) -> bytes:
 
 
 class RequireJsonBodyMiddleware:
-    def __init__(self, app: ASGIApp) -> None:
+    """``methods``: what the API serves where (a method it does not serve stays a 405)."""
+
+    def __init__(self, app: ASGIApp, methods: MethodIndex) -> None:
         self.app = app
+        self.methods = methods
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if (scope["type"] == "http" and scope["method"] in BODY_METHODS
-                and scope["path"].startswith(API_PREFIX)):
+                and scope["path"].startswith(API_PREFIX)
+                and serves(self.methods, scope["path"], scope["method"])):
             headers = dict(scope.get("headers") or [])
             content_type = headers.get(b"content-type", b"").decode("latin-1")
             if not is_json_media_type(content_type):

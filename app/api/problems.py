@@ -120,6 +120,16 @@ def _html_renderer(request: Request) -> HtmlErrorRenderer | None:
     return renderer if renderer is not None and _wants_html(request) else None
 
 
+def _allow_every_method(request: Request, headers: dict[str, str] | None
+                        ) -> dict[str, str] | None:
+    """``Allow`` listing every method served at the path, not only the first route's."""
+    from app.api.routers import allowed_methods
+
+    index = getattr(request.app.state, "api_methods", None)
+    allow = allowed_methods(index, request.url.path) if index else None
+    return {**(headers or {}), "Allow": allow} if allow else headers
+
+
 def install_problem_handlers(app: FastAPI) -> None:
     @app.exception_handler(StarletteHTTPException)
     async def http_error(request: Request, exc: StarletteHTTPException) -> Response:
@@ -128,10 +138,13 @@ def install_problem_handlers(app: FastAPI) -> None:
             detail = f"Nothing at {request.url.path}."
         elif exc.status_code == 405 and detail == "Method Not Allowed":
             detail = f"{request.method} is not allowed on {request.url.path}."
+        headers = getattr(exc, "headers", None)
+        if exc.status_code == 405:
+            headers = _allow_every_method(request, headers)
         renderer = _html_renderer(request)
         if renderer is not None:
             return renderer(request, exc.status_code, detail or "", [])
-        return problem_response(exc.status_code, detail, headers=getattr(exc, "headers", None))
+        return problem_response(exc.status_code, detail, headers=headers)
 
     @app.exception_handler(RequestValidationError)
     async def request_invalid(request: Request, exc: RequestValidationError) -> Response:

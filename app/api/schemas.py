@@ -13,6 +13,8 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, ConfigDict, Field
 
 from simcore import limits as _limits
+from simcore.presets import preset_names
+from simcore.request import SHIP_FIELDS
 
 LIMITS: dict[str, Any] = dict(_limits.FIELDS)
 for _name in _limits.DERIVATIVE_NAMES:
@@ -44,6 +46,37 @@ def limited(key: str, description: str = "") -> Any:
     return Field(**kwargs)
 
 
+# What simcore checks across fields, written into the OpenAPI schema too, so that a client
+# generated from it (and the fuzzer) sends what the server accepts. What JSON Schema cannot
+# say (beam < length, the work bounds of a request) is in the field descriptions and answered
+# with a 422 problem naming the field.
+PRESET_NAMES: tuple[str, ...] = preset_names()
+SHIP_REQUIRED_WITHOUT_PRESET: list[str] = [
+    name for name in SHIP_FIELDS if getattr(LIMITS[f"ship.{name}"], "required", False)]
+RUDDER_KINDS = ["turning_circle", "zigzag", "pullout", "initial_turning"]
+NUMBER = {"type": "number"}
+
+
+def _ship_schema(schema: dict[str, Any]) -> None:
+    schema["properties"]["preset"]["enum"] = [*PRESET_NAMES, None]
+    schema["anyOf"] = [
+        {"title": "preset", "required": ["preset"],
+         "properties": {"preset": {"enum": list(PRESET_NAMES)}}},
+        {"title": "particulars", "required": SHIP_REQUIRED_WITHOUT_PRESET,
+         "properties": {name: NUMBER for name in SHIP_REQUIRED_WITHOUT_PRESET}},
+    ]
+
+
+def _manoeuvre_schema(schema: dict[str, Any]) -> None:
+    schema["required"] = ["kind", "speed_kn"]
+    schema["properties"]["speed_kn"] = {
+        k: v for k, v in schema["properties"]["speed_kn"]["anyOf"][0].items()} | {
+        "description": schema["properties"]["speed_kn"].get("description")}
+    # A turn needs a rudder: 0 is refused for every kind but the spiral (which ignores it).
+    schema["if"] = {"properties": {"kind": {"enum": RUDDER_KINDS}}}
+    schema["then"] = {"properties": {"rudder_deg": {"not": {"const": 0}}}}
+
+
 class Strict(BaseModel):
     # allow_inf_nan=False: Python's json accepts NaN/Infinity literals; the model must not.
     # strict: no silent coercion (true → 1.0, "12" → 12.0); JSON ints still count as floats.
@@ -66,6 +99,11 @@ class Derivatives(Strict):
 
 
 class Ship(Strict):
+    """A preset (fields override it), or every particular without a default."""
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, strict=True,
+                              json_schema_extra=_ship_schema)
+
     preset: Annotated[str, Field(min_length=1, max_length=64)] | None = Field(
         default=None, description="Preset name (GET /api/v1/ships/presets); fields override it")
     length_m: float | None = limited("ship.length_m", "waterline length L")
@@ -85,6 +123,11 @@ class Ship(Strict):
 
 
 class Manoeuvre(Strict):
+    """speed_kn is always needed; rudder_deg must not be 0 except for a spiral."""
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, strict=True,
+                              json_schema_extra=_manoeuvre_schema)
+
     kind: Literal["turning_circle", "zigzag", "pullout", "spiral", "initial_turning"]
     speed_kn: float | None = limited("manoeuvre.speed_kn", "approach speed")
     rudder_deg: float | None = limited("manoeuvre.rudder_deg", "rudder angle (positive: to port)")

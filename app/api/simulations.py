@@ -101,8 +101,8 @@ async def read_simulation(run_id: RunId, ctx: ReaderContext,
 async def list_simulations(
     ctx: ReaderContext,
     limit: Annotated[int, Query(ge=1, le=service.MAX_PAGE)] = 20,
-    cursor: Annotated[str | None, Query(max_length=32, description="next_cursor of the "
-                                                                   "previous page")] = None,
+    cursor: Annotated[str | None, Query(pattern=service.CURSOR_PATTERN, description="next_cursor "
+                                        "of the previous page")] = None,
 ) -> dict[str, Any]:
     try:
         service.decode_cursor(cursor)

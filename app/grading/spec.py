@@ -66,7 +66,21 @@ class Target(Strict):
     label: Annotated[str, Field(max_length=200)] | None = None
 
 
+def _asks_something_schema(schema: dict[str, Any]) -> None:
+    """What ``Assignment._asks_something`` checks, in the OpenAPI schema too: questions (and no
+    targets), or targets with the parameters the student chooses."""
+    schema["anyOf"] = [
+        {"title": "questions", "required": ["questions"],
+         "properties": {"questions": {"minItems": 1}, "targets": {"maxItems": 0}}},
+        {"title": "design", "required": ["targets", "parameters"],
+         "properties": {"targets": {"minItems": 1}, "parameters": {"minItems": 1}}},
+    ]
+
+
 class Assignment(Strict):
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, strict=True,
+                              json_schema_extra=_asks_something_schema)
+
     id: Annotated[str, Field(max_length=128)] | None = None
     title: Annotated[str, Field(max_length=200)] = "Assignment"
     description: Annotated[str, Field(max_length=4000)] = ""

@@ -13,9 +13,8 @@ but only one commits; the other reads the winner's row.
 
 from __future__ import annotations
 
-import base64
-import binascii
 import functools
+import re
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from typing import Any
@@ -262,21 +261,24 @@ def run_summary(run: Run) -> dict[str, Any]:
     }
 
 
+# Keyset cursor: "r" and the id of the last run of the previous page. Any string of this form
+# is a valid cursor (the next page is the runs older than that id), so the pattern in the
+# OpenAPI schema says exactly what the server accepts.
+CURSOR_PATTERN = r"^r[1-9][0-9]{0,9}$"
+_CURSOR = re.compile(CURSOR_PATTERN)
+
+
 def encode_cursor(run_id: int) -> str:
-    return base64.urlsafe_b64encode(f"r{run_id}".encode()).decode().rstrip("=")
+    return f"r{run_id}"
 
 
 def decode_cursor(cursor: str | None) -> int | None:
-    """Raises ValueError for a cursor this server did not issue."""
+    """Raises ValueError for a string that is not a cursor (see ``CURSOR_PATTERN``)."""
     if cursor is None or cursor == "":
         return None
-    try:
-        text = base64.urlsafe_b64decode(cursor + "=" * (-len(cursor) % 4)).decode()
-    except (binascii.Error, UnicodeDecodeError, ValueError):
-        raise ValueError("invalid cursor") from None
-    if not text.startswith("r") or not text[1:].isdigit() or len(text) > 20:
+    if not _CURSOR.fullmatch(cursor):
         raise ValueError("invalid cursor")
-    return int(text[1:])
+    return int(cursor[1:])
 
 
 def _page(runs: list[Run], limit: int) -> tuple[list[Run], str | None]:

@@ -1,8 +1,16 @@
-"""Property-based fuzzing of the whole OpenAPI schema with schemathesis (bounded to ~80 s).
+"""Property-based fuzzing of the whole OpenAPI schema with schemathesis, bounded.
 
 Runs the ``st`` CLI against a live server with an autograder token, so the bearer-only
-endpoints are exercised too. Checks: no 5xx, documented status codes and content types,
-responses matching their schemas, schema-violating input refused.
+endpoints are exercised too: every operation of the schema, every phase the installed
+schemathesis has (examples, coverage, fuzzing, stateful), positive and negative data, at most
+``MAX_EXAMPLES`` cases per operation and phase within ``MAX_TIME_S``.
+
+Every check is on (``SCHEMATHESIS_CONFIG``): no 5xx, documented status codes, content types and
+headers, responses matching their schemas, schema-violating input refused, a 405 naming every
+method of the path, and schema-valid input accepted, except for the POST bodies: those have
+constraints JSON Schema cannot state (beam < length, a request's work bounds, a stable set of
+derivatives, an Idempotency-Key replayed with another body), which tests/app/api/
+test_openapi_contract.py checks case by case instead.
 """
 
 from __future__ import annotations
@@ -17,14 +25,16 @@ import pytest
 from tests.support.api import make_token
 from tests.support.server import LiveServer
 
-MAX_TIME_S = 80
-CHECKS = ",".join([
-    "not_a_server_error",
-    "status_code_conformance",
-    "content_type_conformance",
-    "response_schema_conformance",
-    "negative_data_rejection",
-])
+MAX_EXAMPLES = 50
+MAX_TIME_S = 60
+SCHEMATHESIS_CONFIG = """\
+[checks]
+enabled = true
+
+[[operations]]
+include-method = "POST"
+checks.positive_data_acceptance.enabled = false
+"""
 
 
 def _st() -> str:
@@ -34,17 +44,25 @@ def _st() -> str:
     return found
 
 
-def test_openapi_fuzzing_finds_no_server_errors(module_server: LiveServer, tmp_path: Path) -> None:
+def test_openapi_fuzzing_finds_no_server_errors_and_no_mismatch(
+        module_server: LiveServer, tmp_path: Path) -> None:
     token = make_token(module_server, "FUZZ", "schemathesis")
+    (tmp_path / "schemathesis.toml").write_text(SCHEMATHESIS_CONFIG)
     result = subprocess.run(
-        [_st(), "run", f"{module_server.url}/openapi.json", "--max-time", str(MAX_TIME_S),
-         "--workers", "1", "--checks", CHECKS, "--header", f"Authorization: Bearer {token}",
+        [_st(), "run", f"{module_server.url}/openapi.json",
+         "--max-examples", str(MAX_EXAMPLES), "--max-time", str(MAX_TIME_S),
+         "--workers", "1", "--header", f"Authorization: Bearer {token}",
          "--seed", "20261213", "--no-color"],
         cwd=tmp_path, capture_output=True, text=True, timeout=MAX_TIME_S + 60,
     )
     output = result.stdout + result.stderr
     assert result.returncode == 0, output[-6000:]
-    assert "passed" in output
+    assert "Configuration:    " in output and "schemathesis.toml" in output
+    selected = next(line for line in output.splitlines() if "Selected:" in line)
+    total = selected.split("/")[-1].strip()
+    assert selected.strip() == f"Selected: {total}/{total}"  # the whole API, nothing filtered
+    assert f"Tested: {total}" in output
+    assert " passed" in output and "failed" not in output.split("SUMMARY")[-1]
     # The app's catch-all handler logs "unhandled error" before answering 500.
     unhandled = [line for line in module_server.log().splitlines() if "unhandled error" in line]
     assert unhandled == [], module_server.log()[-4000:]

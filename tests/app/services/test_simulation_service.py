@@ -79,7 +79,8 @@ def test_bounds_refuse_long_runs_and_dense_series(env: tuple[Session, Settings])
 def test_cursor_round_trip_and_garbage() -> None:
     assert service.decode_cursor(service.encode_cursor(1234)) == 1234
     assert service.decode_cursor(None) is None
-    for bad in ("zzz", "eDEyMw", "!!", "r" * 40):  # eDEyMw = base64("x123")
+    assert service.decode_cursor("r9999999999") == 9999999999  # older than any run: all of them
+    for bad in ("zzz", "x123", "!!", "r" * 40, "r0", "r01", "r12a", "r1\n", "r" + "9" * 11):
         with pytest.raises(ValueError):
             service.decode_cursor(bad)
 
