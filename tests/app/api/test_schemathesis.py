@@ -10,7 +10,8 @@ headers, responses matching their schemas, schema-violating input refused, a 405
 method of the path, and schema-valid input accepted, except for the POST bodies: those have
 constraints JSON Schema cannot state (beam < length, a request's work bounds, a stable set of
 derivatives, an Idempotency-Key replayed with another body), which tests/app/api/
-test_openapi_contract.py checks case by case instead.
+test_openapi_contract.py checks case by case instead. The course listing is called with the
+token's own course key.
 """
 
 from __future__ import annotations
@@ -34,6 +35,11 @@ enabled = true
 [[operations]]
 include-method = "POST"
 checks.positive_data_acceptance.enabled = false
+
+# The token's own course, so the course listing is fuzzed past its 403 (its 200 pages too).
+[[operations]]
+include-path = "/api/v1/courses/{course_key}/runs"
+parameters = { "path.course_key" = "FUZZ" }
 """
 
 
