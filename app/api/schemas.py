@@ -69,9 +69,9 @@ def _ship_schema(schema: dict[str, Any]) -> None:
 
 def _manoeuvre_schema(schema: dict[str, Any]) -> None:
     schema["required"] = ["kind", "speed_kn"]
-    schema["properties"]["speed_kn"] = {
-        k: v for k, v in schema["properties"]["speed_kn"]["anyOf"][0].items()} | {
-        "description": schema["properties"]["speed_kn"].get("description")}
+    speed = schema["properties"]["speed_kn"]
+    # A number, not "number or null": simcore has no default speed.
+    schema["properties"]["speed_kn"] = {**speed["anyOf"][0], "description": speed["description"]}
     # A turn needs a rudder: 0 is refused for every kind but the spiral (which ignores it).
     schema["if"] = {"properties": {"kind": {"enum": RUDDER_KINDS}}}
     schema["then"] = {"properties": {"rudder_deg": {"not": {"const": 0}}}}

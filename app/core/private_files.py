@@ -53,15 +53,18 @@ def ensure_private_dir(path: Path) -> Path:
 
 
 def tighten_files(directory: Path) -> None:
-    """Every regular file of ours directly in ``directory`` that group/others can read → 0600."""
+    """Every regular file of ours directly in ``directory``: no permission for group/others
+    (0644 → 0600)."""
     for entry in os.scandir(directory):
         try:
             info = entry.stat(follow_symlinks=False)
         except FileNotFoundError:  # a WAL checkpoint or temp file that just went away
             continue
         if stat.S_ISREG(info.st_mode) and info.st_mode & OPEN_BITS and _is_ours(Path(entry), info):
-            log.warning("%s was mode %o; tightened to 0600", entry.path, stat.S_IMODE(info.st_mode))
-            os.chmod(entry.path, FILE_MODE)
+            mode = stat.S_IMODE(info.st_mode)
+            private = mode & ~OPEN_BITS  # the owner's bits stay (an executable stays one)
+            log.warning("%s was mode %o; tightened to %o", entry.path, mode, private)
+            os.chmod(entry.path, private)
 
 
 def create_private_file(path: Path) -> None:

@@ -81,11 +81,16 @@ def test_a_too_open_data_directory_is_tightened_on_start(tmp_path: Path) -> None
     store.chmod(0o755)
     for path in store.iterdir():
         path.chmod(0o644)
+    hook = store / "backup.sh"  # something an admin put there: loses group/other bits only
+    hook.write_text("#!/bin/sh\n")
+    hook.chmod(0o755)
     server = Umask022Server(data_dir=tmp_path / "logs", port=first.port)
     server.store = store
     server.start()
     try:
         _use(server)
+        assert stat.S_IMODE(hook.stat().st_mode) == 0o700
+        hook.unlink()
         _assert_private(store)
     finally:
         server.stop()
