@@ -84,7 +84,7 @@ class RedactSecretParams(logging.Filter):
 
 # Loggers whose records may carry a URL: uvicorn's access and error logs, httpx (it logs each
 # outbound request's URL at info), and ours.
-LOGGERS = ("uvicorn.access", "uvicorn.error", "uvicorn", "httpx", "shiplab", "")
+LOGGERS = ("uvicorn.access", "uvicorn.error", "uvicorn", "httpx", "shiplab", "app", "")
 
 
 def _add_once(target: logging.Logger | logging.Handler) -> None:
@@ -102,3 +102,5 @@ def install(logger_names: tuple[str, ...] = LOGGERS) -> None:
         _add_once(logger)
         for handler in logger.handlers:
             _add_once(handler)
+    if logging.lastResort is not None:  # what writes records when no handler is configured
+        _add_once(logging.lastResort)
