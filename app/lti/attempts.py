@@ -56,12 +56,33 @@ def status(db: Session, link: LtiLink, owner_id: int, now: datetime | None = Non
     return AttemptStatus(used, link.max_attempts, due, reason)
 
 
-def policy_score(link: LtiLink, attempts: list[LtiAttempt]) -> float:
+def kept_attempt(link: LtiLink, attempts: list[LtiAttempt]) -> LtiAttempt | None:
+    """The attempt whose score counts: the latest (policy *last*) or the best, the earliest of
+    equal best ones (a later attempt scoring the same does not replace it)."""
     if not attempts:
-        return 0.0
+        return None
     if link.policy == "last":
-        return attempts[-1].score
-    return max(a.score for a in attempts)
+        return attempts[-1]
+    return max(attempts, key=lambda a: (a.score, -a.number))
+
+
+def policy_score(link: LtiLink, attempts: list[LtiAttempt]) -> float:
+    kept = kept_attempt(link, attempts)
+    return kept.score if kept is not None else 0.0
+
+
+def score_comment(link: LtiLink, kept: LtiAttempt, submitted: LtiAttempt) -> str:
+    """The gradebook comment: it describes the attempt the score comes from, which under the
+    *best* policy need not be the one just submitted (Moodle showed a 100 next to "2 of 3 tests
+    passed" of a later, worse attempt)."""
+    tests = kept.result.get("tests", [])
+    passed = sum(1 for t in tests if t["max_points"] > 0 and t["points"] >= t["max_points"])
+    graded = sum(1 for t in tests if t["max_points"] > 0)
+    comment = (f"Attempt {kept.number} ({link.policy} attempt counts): "
+               f"{passed} of {graded} tests passed.")
+    if kept.id != submitted.id:
+        comment += f" Latest attempt: {submitted.number}."
+    return comment
 
 
 def record_attempt(db: Session, *, link: LtiLink, owner: Owner, submission: dict[str, Any],
@@ -77,9 +98,9 @@ def record_attempt(db: Session, *, link: LtiLink, owner: Owner, submission: dict
     db.flush()
     if learner and owner.user_id:
         attempts = list_attempts(db, link.id, owner.id)
-        given = round(policy_score(link, attempts) * link.score_maximum, 4)
+        kept = kept_attempt(link, attempts) or attempt
+        given = round(kept.score * link.score_maximum, 4)
         exhausted = link.max_attempts is not None and len(attempts) >= link.max_attempts
-        passed = sum(1 for t in result.get("tests", []) if t["points"] >= t["max_points"])
         enqueue(db, link=link, owner_id=owner.id, attempt_id=attempt.id, payload={
             "userId": owner.user_id,
             "scoreGiven": given,
@@ -87,8 +108,7 @@ def record_attempt(db: Session, *, link: LtiLink, owner: Owner, submission: dict
             "activityProgress": "Completed" if exhausted else "Submitted",
             "gradingProgress": "FullyGraded",
             "timestamp": utcnow().isoformat(timespec="milliseconds").replace("+00:00", "Z"),
-            "comment": (f"Attempt {attempt.number} ({link.policy} attempt counts): "
-                        f"{passed} of {len(result.get('tests', []))} tests passed."),
+            "comment": score_comment(link, kept, attempt),
         })
     db.commit()
     return attempt

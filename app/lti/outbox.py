@@ -15,6 +15,7 @@ from sqlalchemy import select, update
 from sqlalchemy.orm import Session
 from starlette.types import ASGIApp, Receive, Scope, Send
 
+from app.lti.delivery_errors import diagnose
 from app.lti.models import LtiLink, LtiScoreOutbox
 from app.lti.platforms import get_platform
 from app.lti.runtime import LtiRuntime
@@ -86,7 +87,8 @@ def deliver_due(rt: LtiRuntime, limit: int = 20) -> int:
                 sent += 1
             except Exception as exc:  # noqa: BLE001 - any failure is retried and shown
                 row.tries += 1
-                row.last_error = f"{type(exc).__name__}: {exc}"[:2000]
+                # A diagnosis (status, which call, likely cause), not the platform's whole page.
+                row.last_error = diagnose(exc)
                 if row.tries >= rt.lti.outbox_max_tries:
                     row.status = "failed"
                 delay = min(MAX_DELAY_S, rt.lti.outbox_retry_base_s * 2 ** (row.tries - 1))

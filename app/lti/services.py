@@ -12,6 +12,7 @@ from pylti1p3.lineitem import LineItem
 from pylti1p3.names_roles import NamesRolesProvisioningService
 from pylti1p3.service_connector import REQUESTS_USER_AGENT, ServiceConnector
 
+from app.lti.access_tokens import CachingServiceConnector
 from app.lti.adapter import DbToolConf
 from app.lti.models import LtiLink
 from app.lti.platforms import PlatformInfo
@@ -35,7 +36,8 @@ class _TimeoutSession(requests.Session):
 
 def connector(rt: LtiRuntime, platform: PlatformInfo) -> ServiceConnector:
     registration = DbToolConf([platform], rt.keys.ring()).registration(platform)
-    return ServiceConnector(registration, _TimeoutSession(rt.lti.http_timeout_s))
+    # Tokens are reused across connectors until they expire (one token per hour, not per score).
+    return CachingServiceConnector(registration, _TimeoutSession(rt.lti.http_timeout_s))
 
 
 def ags_service(rt: LtiRuntime, platform: PlatformInfo, link: LtiLink) -> AssignmentsGradesService:

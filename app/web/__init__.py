@@ -17,10 +17,11 @@ __all__ = ["install", "add_frame_ancestor_source", "frame_ancestors"]
 
 
 def install(app: FastAPI) -> None:
-    from app.web import history, lab, results  # imported here: they need app.deps/services
+    from app.web import favicon, history, lab, results  # imported here: they need app.deps
 
     app.mount(STATIC_PREFIX, VersionedStaticFiles(directory=str(STATIC_DIR)), name="static")
     # History first: "/runs/overlay" must win over "/runs/{run_id}".
+    app.include_router(favicon.router)
     app.include_router(history.router)
     app.include_router(lab.router)
     app.include_router(results.router)

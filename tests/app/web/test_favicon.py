@@ -1,0 +1,27 @@
+"""The lab's icon, on every page: /favicon.ico answers and the LTI pages name it too."""
+
+from __future__ import annotations
+
+import re
+
+import httpx
+
+from app.web.assets import STATIC_DIR
+from tests.support.server import LiveServer
+
+
+def test_favicon_ico_answers_with_the_svg_icon(module_server: LiveServer) -> None:
+    response = httpx.get(f"{module_server.url}/favicon.ico")
+    assert response.status_code == 200
+    assert response.headers["content-type"].startswith("image/svg+xml")
+    assert response.content == (STATIC_DIR / "img" / "favicon.svg").read_bytes()
+
+
+def test_lab_and_lti_pages_link_an_icon_that_loads(module_server: LiveServer) -> None:
+    with httpx.Client(base_url=module_server.url) as client:
+        for path in ("/", "/runs", "/lti/config"):
+            page = client.get(path)
+            assert page.status_code == 200, path
+            icon = re.search(r'<link rel="icon" href="([^"]+)"', page.text)
+            assert icon is not None, f"{path} names no icon"
+            assert client.get(icon.group(1)).status_code == 200, (path, icon.group(1))
