@@ -15,6 +15,7 @@ from sqlalchemy import select
 from app.deps import DbSession
 from app.lti import attempts as attempt_store
 from app.lti import outbox
+from app.lti.delivery_errors import diagnose
 from app.lti.deps import InstructorLaunch
 from app.lti.models import LtiAttempt, LtiLink, LtiScoreOutbox
 from app.lti.platforms import get_platform
@@ -92,7 +93,8 @@ async def dashboard(request: Request, db: DbSession, session: InstructorLaunch) 
                 raise RuntimeError("platform no longer registered")
             members = await run_in_threadpool(roster, rt, platform, nrps_url)
         except Exception as exc:  # noqa: BLE001 - the dashboard shows the reason instead
-            roster_error = f"The LMS did not return the roster: {type(exc).__name__}: {exc}"
+            # One line (status, call, likely cause), not the LMS's error page.
+            roster_error = f"The LMS did not return the roster: {diagnose(exc)}"
     else:
         roster_error = "The LMS did not offer the roster service (NRPS) for this course."
     return render("dashboard.html", title="Course dashboard", members=members,

@@ -74,17 +74,26 @@ def as_user(moodle: Moodle, browser, contexts: dict[str, Any]):  # type: ignore[
         if username not in contexts:
             context = browser.new_context(viewport={"width": 1280, "height": 900})
             context.set_default_timeout(UI_TIMEOUT_MS)
-            page = context.new_page()
-            page.goto(f"{moodle.url}/login/index.php")
-            page.fill("#username", username)
-            page.fill("#password", password)
-            with page.expect_navigation():
-                page.click("#loginbtn")
-            assert "/login/" not in page.url, f"{username} could not log in to Moodle"
+            log_in(moodle, context.new_page(), username, password)
             contexts[username] = context
         context = contexts[username]
         return context.pages[0] if context.pages else context.new_page()
     return page_for
+
+
+def log_in(moodle: Moodle, page: Any, username: str, password: str = PASSWORD) -> None:
+    """Moodle's login form; Moodle answers through a redirect chain (testsession check), so
+    wait until the page has left /login/."""
+    page.goto(f"{moodle.url}/login/index.php")
+    page.fill("#username", username)
+    page.fill("#password", password)
+    page.click("#loginbtn")
+    try:
+        page.wait_for_url(lambda url: "/login/" not in url)
+    except Exception:  # noqa: BLE001 - report what Moodle showed instead
+        shot(moodle, page, f"login-failed-{username}")
+        raise AssertionError(f"{username} could not log in to Moodle: {page.url}\n"
+                             f"{page.locator('#region-main').inner_text()[:500]}") from None
 
 
 def shot(moodle: Moodle, page: Any, name: str) -> None:
@@ -208,6 +217,11 @@ def test_course_users_and_activities(moodle: Moodle) -> None:
                               made["course_id"])
     assert {a[0] for a in activities} == {made["activities"][k]["lti_id"]
                                           for k in ("embed", "window")}
+    # Screenshots show the activity, not Moodle's course index drawer over it.
+    for user_id in made["users"].values():
+        moodle.execute("insert into mdl_user_preferences (userid, name, value) "
+                       "values (%s, 'drawer-open-index', '0') on conflict (userid, name) "
+                       "do update set value = '0'", user_id)
     moodle.state["course"] = made
 
 
@@ -370,8 +384,14 @@ def test_grade_sent_while_moodle_blocks_outgoing_http_arrives_later(
         window.reload()
         shot(moodle, window, "student-6-grade-pending")
         dashboard = open_in_new_window(as_user("teacher1"), activity["url"])
-        dashboard.get_by_text("Moodle could not fetch the tool's key set").wait_for()
+        dashboard.locator("#roster").wait_for()
         shot(moodle, dashboard, "teacher-4-dashboard-grade-pending")
+        # The teacher sees the same one-line diagnosis, for the grade and for the roster (whose
+        # token request Moodle refuses alike), not Moodle's error page.
+        text = dashboard.locator("main").inner_text()
+        assert text.count("Moodle could not fetch the tool's key set") == 2, text[:3000]
+        assert "The LMS did not return the roster: HTTP 404 on token request" in text
+        assert "DOCTYPE" not in text and len(text) < 4000, text[:4000]
         dashboard.close()
     finally:
         moodle.set_config("curlsecurityblockedhosts", "")

@@ -1,0 +1,139 @@
+"""The Safari case in the real Moodle: a browser that keeps no cookie at all for ShipLab inside
+Moodle's frames (Chromium with a cookie block rule for the tool under Moodle, enforced below the
+cookie store; ``tests.support.browser.context_without_frame_cookies``).
+
+Runs after ``test_moodle.py`` (file order), on the same Moodle, tool and course: it needs the
+registered tool, the course and the activity the teacher added there by Deep Linking.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from typing import Any
+
+import pytest
+
+from tests.moodle.conftest import Moodle
+from tests.moodle.test_moodle import (
+    UI_TIMEOUT_MS,
+    grade_of,
+    log_in,
+    needs,
+    reference_answers,
+    shot,
+    wait_until,
+)
+from tests.support.server import LiveServer
+
+pytestmark = pytest.mark.timeout(900)
+
+PROBE_JS = """() => {
+  document.cookie = 'shiplab_probe=1; Path=/; Secure; SameSite=None; Partitioned';
+  const seen = document.cookie;
+  document.cookie = 'shiplab_probe=; Path=/; Secure; SameSite=None; Partitioned; Max-Age=0';
+  return seen;
+}"""
+
+
+@pytest.fixture(scope="module")
+def frameless(moodle: Moodle, moodle_tool: LiveServer, browser,  # type: ignore[no-untyped-def]
+              tmp_path_factory: pytest.TempPathFactory) -> Iterator[Any]:
+    """``frameless(user)``: a page of a browser (one per Moodle user) that blocks every ShipLab
+    cookie while ShipLab is embedded under Moodle, logged in to Moodle."""
+    from tests.support.browser import context_without_frame_cookies
+
+    contexts: dict[str, Any] = {}
+
+    def page_for(username: str) -> Any:
+        if username not in contexts:
+            context = context_without_frame_cookies(
+                browser.browser_type, tmp_path_factory.mktemp(f"profile-{username}"),
+                moodle_tool.url, moodle.url)
+            context.set_default_timeout(UI_TIMEOUT_MS)
+            page = context.pages[0] if context.pages else context.new_page()
+            page.set_viewport_size({"width": 1280, "height": 900})
+            log_in(moodle, page, username)
+            contexts[username] = context
+        context = contexts[username]
+        return context.pages[0]
+
+    yield page_for
+    for context in contexts.values():
+        context.close()
+
+
+def activity_url(moodle: Moodle, lti_id: int) -> str:
+    cmid = moodle.query("select cm.id from mdl_course_modules cm join mdl_modules m "
+                        "on m.id = cm.module where m.name = 'lti' and cm.instance = %s",
+                        lti_id)[0][0]
+    return f"{moodle.url}/mod/lti/view.php?id={cmid}"
+
+
+def tool_frame(page: Any) -> Any:
+    handle = page.wait_for_selector("#contentframe")
+    frame = handle.content_frame()
+    assert frame is not None
+    return frame
+
+
+def test_no_cookie_survives_in_moodle_frame(moodle: Moodle, moodle_tool: LiveServer,
+                                            frameless) -> None:  # type: ignore[no-untyped-def]
+    """The proof for the tests below: in Moodle's frame the tool can neither keep nor read a
+    cookie; opened top-level, the same browser keeps them (the rule is the frame's, as in
+    Safari)."""
+    needs(moodle, "course")
+    page = frameless("student1")
+    page.goto(moodle.state["course"]["activities"]["embed"]["url"])
+    frame = tool_frame(page)
+    frame.wait_for_load_state()
+    assert frame.url.startswith(moodle_tool.url), frame.url
+    assert frame.evaluate(PROBE_JS) == ""
+    top = page.context.new_page()
+    top.goto(f"{moodle_tool.url}/")
+    assert "shiplab_probe=1" in top.evaluate(PROBE_JS)
+    top.close()
+
+
+def test_no_cookie_student_graded_attempt_inside_moodle_frame(moodle: Moodle,
+                                                               frameless) -> None:  # type: ignore[no-untyped-def]
+    needs(moodle, "course", "deep_linked")
+    lti_id, user = moodle.state["deep_linked"], moodle.state["course"]["users"]["student1"]
+    page = frameless("student1")
+    page.goto(activity_url(moodle, lti_id))
+    frame = page.frame_locator("#contentframe")
+    try:
+        frame.locator("#attempt-form").wait_for()
+    finally:
+        shot(moodle, page, "no-cookie-student-1-embedded-assignment")
+    for name, value in reference_answers().items():
+        frame.locator(f"[name='{name}']").fill(value)
+    frame.locator("#attempt-form button[type=submit]").click()
+    frame.locator("#attempt-1").wait_for()
+    shot(moodle, page, "no-cookie-student-2-attempt-graded")
+    finalgrade, _ = wait_until(lambda: grade_of(moodle, lti_id, user), 30,
+                               "the no-cookie student's grade in mdl_grade_grades")
+    assert float(finalgrade) == pytest.approx(50.0)  # the Deep Linking item's maximum
+
+
+def test_no_cookie_teacher_deep_links_through_select_content(moodle: Moodle,
+                                                             frameless) -> None:  # type: ignore[no-untyped-def]
+    needs(moodle, "course", "type_id")
+    course, type_id = moodle.state["course"], moodle.state["type_id"]
+    page = frameless("teacher1")
+    page.goto(f"{moodle.url}/course/modedit.php?add=lti&return=0&course={course['course_id']}"
+              f"&section=0&typeid={type_id}")
+    page.click("#id_selectcontent")
+    picker = page.frame_locator("#contentitem-page-iframe")
+    try:
+        picker.locator("#deep-link-form").wait_for()
+    finally:
+        shot(moodle, page, "no-cookie-teacher-1-select-content")
+    picker.locator("input[name=assignment][value=zigzag-10-10-imo]").check()
+    picker.locator("#deep-link-form button[type=submit]").click()
+    wait_until(lambda: "zig-zag" in page.input_value("#id_name"), 30,
+               "the activity form filled from the Deep Linking response")
+    with page.expect_navigation():
+        page.click("#id_submitbutton2")
+    rows = moodle.query("select instructorcustomparameters from mdl_lti where course = %s "
+                        "and name like %s", course["course_id"], "%zig-zag%")
+    assert len(rows) == 1 and "shiplab_assignment=zigzag-10-10-imo" in rows[0][0], rows
