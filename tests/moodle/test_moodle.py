@@ -34,11 +34,11 @@ TOOL_STATE_CONFIGURED, TOOL_STATE_PENDING = 1, 2
 COURSEVISIBLE_PRECONFIGURED, COURSEVISIBLE_ACTIVITYCHOOSER = 1, 2
 
 
-def registration_url(tool: LiveServer) -> str:
-    """The URL an administrator pastes into Moodle's "Tool URL". A one-time link from
-    ``shiplab registration create-link`` where the tool has that command; the open
-    ``/lti/register`` of tools before it."""
-    made = tool.cli("registration", "create-link", check=False)
+def registration_url(tool: LiveServer, issuer: str) -> str:
+    """The URL an administrator pastes into Moodle's "Tool URL". A one-time link for this
+    Moodle's issuer from ``shiplab registration create-link`` where the tool has that command;
+    the open ``/lti/register`` of tools before it."""
+    made = tool.cli("registration", "create-link", "--issuer", issuer, check=False)
     if made.returncode == 0:
         urls = [w for w in made.stdout.split() if w.startswith(tool.url)]
         assert urls, f"create-link printed no URL of the tool:\n{made.stdout}"
@@ -167,7 +167,7 @@ def test_dynamic_registration_through_moodle_admin_pages(moodle: Moodle,
     page.get_by_role("tab", name="Plugins", exact=True).click()
     page.get_by_role("link", name="Manage tools", exact=True).first.click()
     page.wait_for_url("**/mod/lti/toolconfigure.php")
-    page.fill("#tool-url", registration_url(moodle_tool))
+    page.fill("#tool-url", registration_url(moodle_tool, moodle.url))
     page.click("#tool-create-button")  # "Add LTI Advantage": the tool's page in Moodle's frame
     card = page.locator(".tool-card", has_text=TOOL_NAME)
     card.get_by_text("Pending").wait_for()
