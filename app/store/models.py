@@ -53,6 +53,10 @@ class Owner(Base):
 
 class Course(Base):
     __tablename__ = "courses"
+    # One course per LTI context of a registration. NULLs are distinct, so courses left behind by
+    # a removed platform (lti_platform_id set NULL) never collide with a new registration's.
+    __table_args__ = (UniqueConstraint("lti_platform_id", "lti_deployment_id", "lti_context_id",
+                                       name="uq_courses_lti_platform"),)
 
     id: Mapped[int] = mapped_column(Integer, primary_key=True)
     key: Mapped[str] = mapped_column(String(128), unique=True)

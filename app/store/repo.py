@@ -149,14 +149,13 @@ def get_or_create_course(db: Session, key: str, title: str | None = None) -> Cou
     )
 
 
-def lti_course_key(platform_id: int, deployment_id: str, context_id: str) -> str:
-    """Deterministic course key of an LTI context (stable across launches and processes).
-
-    Courses created before ``0003_registration`` keep their issuer-based key (autograders use
-    it); they are found by their columns, never by recomputing the key."""
-    digest = hashlib.sha256(
-        f"platform:{platform_id}\n{deployment_id}\n{context_id}".encode()).hexdigest()
-    return f"lti-{digest[:20]}"
+def new_lti_course_key() -> str:
+    """A fresh key for a new LTI course. It is random, not derived from the platform row: SQLite
+    reuses the id of a removed platform, and a key derived from it would collide with the course
+    the removed platform left behind. Two launches racing to create one course are kept apart by
+    the unique (platform, deployment, context) constraint instead. Courses created before
+    ``0003_registration`` keep their issuer-based key (autograders use it)."""
+    return f"lti-{secrets.token_hex(10)}"
 
 
 def get_or_create_lti_owner(
@@ -184,7 +183,7 @@ def get_or_create_lti_owner(
             Course.lti_context_id == context).order_by(Course.id).limit(1))
 
     def make_course() -> Course:
-        return Course(key=lti_course_key(platform_id, deployment_id, context),
+        return Course(key=new_lti_course_key(),
                       title=context_title, lti_issuer=issuer, lti_platform_id=platform_id,
                       lti_deployment_id=deployment_id, lti_context_id=context)
 

@@ -19,6 +19,7 @@ from __future__ import annotations
 import shutil
 import subprocess
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -50,12 +51,25 @@ def _st() -> str:
     return found
 
 
+@pytest.fixture(scope="module")
+def fuzz_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[LiveServer]:
+    """A server of its own with the per-identity rate limits off: the fuzzer sends hundreds of
+    POSTs a minute with one token, and a 429 for each would leave the bodies untested."""
+    server = LiveServer(data_dir=tmp_path_factory.mktemp("fuzz") / "var",
+                        env={"SHIPLAB_RATE_LIMIT_SIMULATIONS": "0",
+                             "SHIPLAB_RATE_LIMIT_GRADES": "0"}).start()
+    try:
+        yield server
+    finally:
+        server.stop()
+
+
 def test_openapi_fuzzing_finds_no_server_errors_and_no_mismatch(
-        module_server: LiveServer, tmp_path: Path) -> None:
-    token = make_token(module_server, "FUZZ", "schemathesis")
+        fuzz_server: LiveServer, tmp_path: Path) -> None:
+    token = make_token(fuzz_server, "FUZZ", "schemathesis")
     (tmp_path / "schemathesis.toml").write_text(SCHEMATHESIS_CONFIG)
     result = subprocess.run(
-        [_st(), "run", f"{module_server.url}/openapi.json",
+        [_st(), "run", f"{fuzz_server.url}/openapi.json",
          "--max-examples", str(MAX_EXAMPLES), "--max-time", str(MAX_TIME_S),
          "--workers", "1", "--header", f"Authorization: Bearer {token}",
          "--seed", "20261213", "--no-color"],
@@ -70,5 +84,5 @@ def test_openapi_fuzzing_finds_no_server_errors_and_no_mismatch(
     assert f"Tested: {total}" in output
     assert " passed" in output and "failed" not in output.split("SUMMARY")[-1]
     # The app's catch-all handler logs "unhandled error" before answering 500.
-    unhandled = [line for line in module_server.log().splitlines() if "unhandled error" in line]
-    assert unhandled == [], module_server.log()[-4000:]
+    unhandled = [line for line in fuzz_server.log().splitlines() if "unhandled error" in line]
+    assert unhandled == [], fuzz_server.log()[-4000:]

@@ -167,3 +167,20 @@ def wait_for(predicate, timeout_s: float = 20.0):  # type: ignore[no-untyped-def
             return value
         time.sleep(0.1)
     raise AssertionError("condition not reached in time")
+
+
+def eventually(check, timeout_s: float = 10.0):  # type: ignore[no-untyped-def]
+    """Platform changes reach the running server within its short cache (2 s)."""
+    deadline = time.monotonic() + timeout_s
+    while True:
+        try:
+            value = check()
+        except AssertionError:
+            # the launch flow asserts each step; a step refused because the cache has not
+            # refreshed yet is "not yet", until the deadline
+            if time.monotonic() > deadline:
+                raise
+            value = None
+        if value or time.monotonic() > deadline:
+            return value
+        time.sleep(0.2)

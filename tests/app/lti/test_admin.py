@@ -4,12 +4,11 @@
 from __future__ import annotations
 
 import json
-import time
 
 import httpx
 import pytest
 
-from tests.app.lti.flow import Browser, Pair, launch, shiplab, shiplab_in_process
+from tests.app.lti.flow import Browser, Pair, eventually, launch, shiplab, shiplab_in_process
 from tests.support.lti_platform import LEARNER, TOOL_CONF, LaunchSpec, TestPlatform
 from tests.support.server import LiveServer
 
@@ -17,23 +16,6 @@ from tests.support.server import LiveServer
 @pytest.fixture
 def bare_pair(tool: LiveServer, new_platform: TestPlatform) -> Pair:
     return Pair(tool, new_platform)
-
-
-def eventually(check, timeout_s: float = 10.0):  # type: ignore[no-untyped-def]
-    """Platform changes reach the running server within its short cache (2 s)."""
-    deadline = time.monotonic() + timeout_s
-    while True:
-        try:
-            value = check()
-        except AssertionError:
-            # the launch flow asserts each step; a step refused because the cache has not
-            # refreshed yet is "not yet", until the deadline
-            if time.monotonic() > deadline:
-                raise
-            value = None
-        if value or time.monotonic() > deadline:
-            return value
-        time.sleep(0.2)
 
 
 def registration_link(tool: LiveServer, *args: str) -> str:

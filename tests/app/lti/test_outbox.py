@@ -8,7 +8,7 @@ from collections.abc import Iterator
 
 import pytest
 
-from tests.app.lti.flow import Browser, Pair, launch, shiplab, token_of, wait_for
+from tests.app.lti.flow import Browser, Pair, eventually, launch, shiplab, token_of, wait_for
 from tests.support.lti_platform import (
     LEARNER,
     LaunchSpec,
@@ -45,9 +45,12 @@ def submit_design(tool: LiveServer, platform: TestPlatform, user: str, link: str
 
 
 def eventually_launched(student: Browser, platform: TestPlatform, spec: LaunchSpec):  # type: ignore[no-untyped-def]
-    # A platform added by the CLI reaches the running server within its 2 s cache.
-    return wait_for(lambda: (lambda r: r if r.status_code == 303 else None)(
+    # A platform added by the CLI reaches the running server within its 2 s cache; until then a
+    # launch step is refused ("unknown platform"), which eventually() counts as "not yet".
+    answer = eventually(lambda: (lambda r: r if r.status_code == 303 else None)(
         launch(student, platform, spec)))
+    assert answer is not None, "the launch never succeeded"
+    return answer
 
 
 def outbox_error(tool: LiveServer, user: str) -> str | None:

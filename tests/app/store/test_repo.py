@@ -51,7 +51,7 @@ def test_lti_owner_and_course_are_created_once(db: Session) -> None:
     again, same_course = repo.get_or_create_lti_owner(db, **{**args, "name": "Ada L."})
     assert (again.id, same_course.id) == (owner.id, course.id)
     assert again.name == "Ada L." and owner.course_id == course.id
-    assert course.key == repo.lti_course_key(platform_id, "d1", "ctx")
+    assert course.key.startswith("lti-")
     other, other_course = repo.get_or_create_lti_owner(db, **{**args, "context_id": "ctx2"})
     assert other.id != owner.id and other_course.id != course.id
     # another registration with the same issuer string: its own owner and course
@@ -60,6 +60,22 @@ def test_lti_owner_and_course_are_created_once(db: Session) -> None:
         db, **{**args, "platform_id": second})
     assert stranger.id != owner.id and stranger_course.id != course.id
     assert db.scalar(select(Owner).where(Owner.kind == "lti")) is not None
+
+
+def test_a_platform_added_again_after_removal_gets_new_courses(db: Session) -> None:
+    """SQLite gives the new platform row the removed one's id: its launches must neither fail
+    on the course the old row left behind nor join it."""
+    from app.lti.platforms import remove_platform
+
+    first = add_platform_row(db, "again")
+    args = dict(issuer="https://lms.example", deployment_id="d1", context_id="ctx",
+                user_id="u1")
+    old_owner, old_course = repo.get_or_create_lti_owner(db, platform_id=first, **args)
+    assert remove_platform(db, platform_id=first) == 1
+    second = add_platform_row(db, "again")
+    new_owner, new_course = repo.get_or_create_lti_owner(db, platform_id=second, **args)
+    assert (new_owner.id, new_course.id) != (old_owner.id, old_course.id)
+    assert new_course.key != old_course.key
 
 
 def test_guests_are_distinct_and_pages_are_keyset(db: Session) -> None:

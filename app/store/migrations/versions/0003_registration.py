@@ -4,7 +4,8 @@ Revision ID: 0003_registration
 Revises: 0002_lti
 
 - ``lti_admin_links``: one-time registration / administrator-login links (secret hashes only).
-- ``owners.lti_platform_id`` and ``courses.lti_platform_id``: an LTI identity is now the
+- ``owners.lti_platform_id`` and ``courses.lti_platform_id`` (unique with the deployment and
+  context, like the owners' key): an LTI identity is now the
   (platform row, deployment, context, user), not the issuer string, so a second registration
   under an existing issuer never reaches the accounts of the first. Existing rows are given the
   oldest platform with their issuer (the registration that existed first); rows whose issuer has
@@ -75,6 +76,8 @@ def upgrade() -> None:
         batch.add_column(sa.Column("lti_platform_id", sa.Integer()))
         batch.create_foreign_key("fk_courses_lti_platform_id_lti_platforms", "lti_platforms",
                                  ["lti_platform_id"], ["id"], ondelete="SET NULL")
+        batch.create_unique_constraint("uq_courses_lti_platform", [
+            "lti_platform_id", "lti_deployment_id", "lti_context_id"])
     op.execute("UPDATE owners SET lti_platform_id = (SELECT MIN(p.id) FROM lti_platforms p "
                "WHERE p.issuer = owners.issuer) WHERE kind = 'lti'")
     op.execute("UPDATE courses SET lti_platform_id = (SELECT MIN(p.id) FROM lti_platforms p "
@@ -88,6 +91,7 @@ def downgrade() -> None:
     if sqlite:
         _sqlite_foreign_keys_off()
     with op.batch_alter_table("courses") as batch:
+        batch.drop_constraint("uq_courses_lti_platform", type_="unique")
         batch.drop_constraint("fk_courses_lti_platform_id_lti_platforms", type_="foreignkey")
         batch.drop_column("lti_platform_id")
     with op.batch_alter_table("owners") as batch:
