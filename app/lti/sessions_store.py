@@ -4,11 +4,14 @@ sees a revocation at once).
 
 - **Opaque**: the token is 32 random bytes; the store keeps only its SHA-256, so neither the token
   nor a copy of the store reveals or rebuilds the other.
-- **Revocable**: ``revoke`` (logout) deletes the record. One LMS user (platform, ``sub``) has one
-  live session: a pointer record names the current one, and a session that is not the current one
-  is refused. A relaunch therefore supersedes the previous session at once (an instructor who
-  relaunches as a learner loses the dashboard), even when two launches race (the last pointer
-  written wins, and only it is valid).
+- **Revocable**: a pointer record per LMS user and course (platform, ``sub``, course) lists the
+  user's live tokens there and the grant they carry (role and mentor scope); a token it does not
+  list is refused. A launch with another grant supersedes every earlier session of that user in
+  that course at once (an instructor who relaunches as a learner loses the dashboard); launches
+  with the same grant coexist, so a student may keep two activities open in two tabs (at most
+  ``MAX_SESSIONS_PER_USER``, the oldest dropped first). ``revoke`` (Sign out) ends every session
+  of that user in that course. When two launches race, the last pointer written wins and only
+  the tokens it lists are valid.
 - **Short-lived**: the record expires ``idle_s`` after its last renewal; each use renews it (written
   at most every ``renew_every_s``), never beyond ``max_s`` after the launch.
 
@@ -18,6 +21,7 @@ Synchronous (the store is): call it from a worker thread.
 from __future__ import annotations
 
 import hashlib
+import json
 import secrets
 import time
 from dataclasses import asdict
@@ -32,6 +36,8 @@ USER_KEY = "launch-session-user:"
 TOKEN_BYTES = 32
 # A token longer than this is not ours: refused without hashing it.
 MAX_TOKEN_CHARS = 128
+# Tabs a user may keep open with the same grant; an older one beyond this is ended.
+MAX_SESSIONS_PER_USER = 8
 
 
 def _digest(value: str) -> str:
@@ -48,19 +54,25 @@ class LaunchSessionStore:
         self.renew_every_s = min(60.0, self.idle_s / 4)
 
     def issue(self, session: LaunchSession, *, subject: str) -> str:
-        """A new token for ``session`` of the LMS user ``subject`` (the id_token's ``sub``);
-        every earlier session of that user on that platform stops working."""
+        """A new token for ``session`` of the LMS user ``subject`` (the id_token's ``sub``). Earlier
+        sessions of that user in that course end if they carry another grant (role, mentor
+        scope); with the same grant they stay, up to ``MAX_SESSIONS_PER_USER``."""
         token = secrets.token_urlsafe(TOKEN_BYTES)
         token_hash = _digest(token)
-        user_key = USER_KEY + _digest(f"{session.platform_id}\n{subject}")
+        user_key = USER_KEY + _digest(f"{session.platform_id}\n{session.course_id}\n{subject}")
+        grant = _digest(json.dumps([session.role, list(session.mentees)]))
         now = time.time()
         record = {"session": asdict(session), "user_key": user_key, "created_at": now,
                   "renewed_at": now}
-        previous = self._kv.get(user_key)
+        pointer = self._kv.get(user_key)
+        earlier = _tokens_of(pointer)
+        same_grant = _grant_of(pointer) == grant
+        kept = earlier[-(MAX_SESSIONS_PER_USER - 1):] if same_grant else []
         self._kv.set(SESSION_KEY + token_hash, record, self.idle_s)
-        self._kv.set(user_key, token_hash, self.max_s)
-        if isinstance(previous, str) and previous != token_hash:
-            self._kv.delete(SESSION_KEY + previous)
+        self._kv.set(user_key, {"grant": grant, "tokens": [*kept, token_hash]}, self.max_s)
+        for ended in earlier:
+            if ended not in kept:
+                self._kv.delete(SESSION_KEY + ended)
         return token
 
     def read(self, token: str | None) -> LaunchSession | None:
@@ -76,7 +88,7 @@ class LaunchSessionStore:
         if now >= record["created_at"] + self.max_s or now >= record["renewed_at"] + self.idle_s:
             self._kv.delete(SESSION_KEY + token_hash)
             return None
-        if self._kv.get(record["user_key"]) != token_hash:  # superseded by a newer launch
+        if token_hash not in _tokens_of(self._kv.get(record["user_key"])):  # superseded
             self._kv.delete(SESSION_KEY + token_hash)
             return None
         if now - record["renewed_at"] >= self.renew_every_s:
@@ -86,7 +98,8 @@ class LaunchSessionStore:
         return _session(record["session"])
 
     def revoke(self, token: str | None) -> bool:
-        """End the session of ``token`` (logout); False if it was not live."""
+        """Sign out: end the session of ``token`` and every other session of that user in that
+        course; False if ``token`` was not live."""
         if not token or len(token) > MAX_TOKEN_CHARS:
             return False
         token_hash = _digest(token)
@@ -94,9 +107,22 @@ class LaunchSessionStore:
         if not isinstance(record, dict):
             return False
         self._kv.delete(SESSION_KEY + token_hash)
-        if self._kv.get(record["user_key"]) == token_hash:
+        live = _tokens_of(self._kv.get(record["user_key"]))
+        if token_hash in live:  # a superseded token signs nobody else out
+            for other in live:
+                self._kv.delete(SESSION_KEY + other)
             self._kv.delete(record["user_key"])
         return True
+
+
+def _tokens_of(pointer: Any) -> list[str]:
+    tokens = pointer.get("tokens") if isinstance(pointer, dict) else None
+    return [t for t in tokens if isinstance(t, str)] if isinstance(tokens, list) else []
+
+
+def _grant_of(pointer: Any) -> str | None:
+    grant = pointer.get("grant") if isinstance(pointer, dict) else None
+    return grant if isinstance(grant, str) else None
 
 
 def _session(data: dict[str, Any]) -> LaunchSession:

@@ -61,6 +61,17 @@ def test_a_relaunch_leaves_other_users_sessions_alone(pair: Pair) -> None:
     assert dashboard(pair.tool, first) == 200
 
 
+def test_two_activities_of_one_course_stay_open_side_by_side(pair: Pair) -> None:
+    """A student opens a second ShipLab activity of the course in another tab: the first tab's
+    session keeps working (same user, same role); only a change of grant supersedes."""
+    _, first = launched(pair.platform, LaunchSpec(
+        user_id="sess-two-tabs", roles=[LEARNER], resource_link_id="sess-tab-a"))
+    _, second = launched(pair.platform, LaunchSpec(
+        user_id="sess-two-tabs", roles=[LEARNER], resource_link_id="sess-tab-b"))
+    # a learner's live session is refused the dashboard (403); a dead one is unknown (401)
+    assert dashboard(pair.tool, first) == 403 and dashboard(pair.tool, second) == 403
+
+
 def test_logout_ends_the_session_and_only_with_an_explicit_token(pair: Pair) -> None:
     tool = pair.tool
     where, token = launched(pair.platform, LaunchSpec(user_id="sess-logout", roles=[INSTRUCTOR]))

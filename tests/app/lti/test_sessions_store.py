@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from app.lti.session import LaunchSession
-from app.lti.sessions_store import LaunchSessionStore
+from app.lti.sessions_store import MAX_SESSIONS_PER_USER, LaunchSessionStore
 from app.lti.storage import DbKvStore, KvStore, RedisKvStore
 from app.store.db import get_session_factory, migrate
 from tests.app.lti.test_storage import REDIS_URL, _redis_up
@@ -80,3 +80,31 @@ def test_the_store_holds_the_hash_not_the_token(store: KvStore) -> None:
     record = store.get("launch-session:" + digest)
     assert record is not None and token not in json.dumps(record)
     assert record["session"]["mentees"] == ["s1", "s2"]
+
+
+def test_sessions_with_the_same_grant_coexist_up_to_the_cap(store: KvStore) -> None:
+    """Two tabs of one student (two activities of one course) both keep working; beyond the cap
+    the oldest ends first."""
+    sessions = LaunchSessionStore(store, idle_s=60, max_s=600)
+    user = _user()
+    tabs = [sessions.issue(LaunchSession(owner_id=7, course_id=3, role="learner", platform_id=1,
+                                         link_id=link), subject=user)
+            for link in range(MAX_SESSIONS_PER_USER)]
+    assert all(sessions.read(tab) is not None for tab in tabs)
+    newest = sessions.issue(LaunchSession(owner_id=7, course_id=3, role="learner", platform_id=1,
+                                          link_id=99), subject=user)
+    assert sessions.read(tabs[0]) is None
+    assert all(sessions.read(tab) is not None for tab in [*tabs[1:], newest])
+
+
+def test_sign_out_ends_the_users_tabs_in_that_course_only(store: KvStore) -> None:
+    sessions = LaunchSessionStore(store, idle_s=60, max_s=600)
+    user = _user()
+    first, second = (sessions.issue(LaunchSession(owner_id=7, course_id=3, role="learner",
+                                                  platform_id=1, link_id=link), subject=user)
+                     for link in (1, 2))
+    elsewhere = sessions.issue(LaunchSession(owner_id=9, course_id=4, role="instructor",
+                                             platform_id=1), subject=user)
+    assert sessions.revoke(second) is True
+    assert sessions.read(first) is None and sessions.read(second) is None
+    assert sessions.read(elsewhere) is not None  # another course, another grant
