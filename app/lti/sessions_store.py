@@ -77,11 +77,8 @@ class LaunchSessionStore:
 
     def read(self, token: str | None) -> LaunchSession | None:
         """The live session of ``token`` (renewed by this use), or None."""
-        if not token or len(token) > MAX_TOKEN_CHARS:
-            return None
-        token_hash = _digest(token)
-        record = self._kv.get(SESSION_KEY + token_hash)
-        if not isinstance(record, dict):
+        token_hash, record = self._record(token)
+        if record is None:
             return None
         now = time.time()
         # The store's own expiry normally removed these already; check anyway (clock of record).
@@ -100,11 +97,8 @@ class LaunchSessionStore:
     def revoke(self, token: str | None) -> bool:
         """Sign out: end the session of ``token`` and every other session of that user in that
         course; False if ``token`` was not live."""
-        if not token or len(token) > MAX_TOKEN_CHARS:
-            return False
-        token_hash = _digest(token)
-        record = self._kv.get(SESSION_KEY + token_hash)
-        if not isinstance(record, dict):
+        token_hash, record = self._record(token)
+        if record is None:
             return False
         self._kv.delete(SESSION_KEY + token_hash)
         live = _tokens_of(self._kv.get(record["user_key"]))
@@ -113,6 +107,15 @@ class LaunchSessionStore:
                 self._kv.delete(SESSION_KEY + other)
             self._kv.delete(record["user_key"])
         return True
+
+    def _record(self, token: str | None) -> tuple[str, dict[str, Any] | None]:
+        """(hash of ``token``, its stored record or None); a token too long to be ours is not
+        even hashed."""
+        if not token or len(token) > MAX_TOKEN_CHARS:
+            return "", None
+        token_hash = _digest(token)
+        record = self._kv.get(SESSION_KEY + token_hash)
+        return token_hash, record if isinstance(record, dict) else None
 
 
 def _tokens_of(pointer: Any) -> list[str]:

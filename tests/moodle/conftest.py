@@ -8,7 +8,8 @@ on ``127.0.0.1``: another site than Moodle, so the embedded launch is a real cro
 
 Without the kit the suite is skipped with the reason (a newcomer's clone); in CI (``CI=true``)
 its absence is a failure, never a skip. Screenshots of what the student and the teacher see go
-to ``SHIPLAB_TEST_ARTIFACTS`` (default: a ``moodle`` folder in pytest's temporary directory).
+to ``test-artifacts/moodle/`` beside the web pages' screenshots (``SHIPLAB_TEST_ARTIFACTS``
+names another parent directory).
 """
 
 from __future__ import annotations
@@ -115,8 +116,7 @@ def moodle(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Moodle]:
                         timeout=MOODLE_UP_TIMEOUT_S)
     if up.returncode != 0:
         pytest.fail(f"moodle-up failed:\n{up.stderr[-4000:]}", pytrace=False)
-    artifacts = Path(os.environ.get(ARTIFACTS_ENV) or tmp_path_factory.getbasetemp()
-                     / "artifacts") / "moodle"
+    artifacts = Path(os.environ.get(ARTIFACTS_ENV) or REPO / "test-artifacts") / "moodle"
     artifacts.mkdir(parents=True, exist_ok=True)
     try:
         yield Moodle(kit, json.loads(up.stdout), artifacts)

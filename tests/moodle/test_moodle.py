@@ -84,7 +84,9 @@ def as_user(moodle: Moodle, browser, contexts: dict[str, Any]):  # type: ignore[
 def log_in(moodle: Moodle, page: Any, username: str, password: str = PASSWORD) -> None:
     """Moodle's login form; Moodle answers through a redirect chain (testsession check), so
     wait until the page has left /login/."""
-    page.goto(f"{moodle.url}/login/index.php")
+    # Wait for the page to settle before posting: filled in while its scripts still load, the
+    # form was refused as "Invalid login" about one time in five (reason 3 in Moodle's log).
+    page.goto(f"{moodle.url}/login/index.php", wait_until="networkidle")
     page.fill("#username", username)
     page.fill("#password", password)
     page.click("#loginbtn")
@@ -157,6 +159,21 @@ def grade_of(moodle: Moodle, lti_id: int, user_id: int) -> tuple[Any, Any] | Non
 
 
 # ---- 1. registration ---------------------------------------------------------------------
+
+
+def open_select_content(moodle: Moodle, page: Any, screenshot: str) -> Any:
+    """A new ShipLab activity in the course (the URL behind ShipLab's entry in the activity
+    chooser), then "Select content": ShipLab's picker inside Moodle's modal frame."""
+    course, type_id = moodle.state["course"], moodle.state["type_id"]
+    page.goto(f"{moodle.url}/course/modedit.php?add=lti&return=0&course={course['course_id']}"
+              f"&section=0&typeid={type_id}")
+    page.click("#id_selectcontent")
+    picker = page.frame_locator("#contentitem-page-iframe")
+    try:
+        picker.locator("#deep-link-form").wait_for()
+    finally:
+        shot(moodle, page, screenshot)
+    return picker
 
 
 def test_dynamic_registration_through_moodle_admin_pages(moodle: Moodle,
@@ -272,17 +289,9 @@ def test_student_embedded_launch_runs_inside_moodle_frame(moodle: Moodle,
 def test_teacher_deep_links_an_assignment_through_select_content(moodle: Moodle,
                                                                  as_user) -> None:  # type: ignore[no-untyped-def]
     needs(moodle, "course")
-    course, type_id = moodle.state["course"], moodle.state["type_id"]
+    course = moodle.state["course"]
     page = as_user("teacher1")
-    # The URL behind ShipLab's entry in the activity chooser.
-    page.goto(f"{moodle.url}/course/modedit.php?add=lti&return=0&course={course['course_id']}"
-              f"&section=0&typeid={type_id}")
-    page.click("#id_selectcontent")
-    picker = page.frame_locator("#contentitem-page-iframe")
-    try:
-        picker.locator("#deep-link-form").wait_for()
-    finally:
-        shot(moodle, page, "teacher-1-select-content")
+    picker = open_select_content(moodle, page, "teacher-1-select-content")
     picker.locator(f"input[name=assignment][value={ASSIGNMENT}]").check()
     picker.locator("#policy").select_option("best")
     picker.locator("#score_maximum").fill("50")

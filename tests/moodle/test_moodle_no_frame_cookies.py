@@ -19,20 +19,15 @@ from tests.moodle.test_moodle import (
     grade_of,
     log_in,
     needs,
+    open_select_content,
     reference_answers,
     shot,
     wait_until,
 )
+from tests.support.browser import PROBE_JS
 from tests.support.server import LiveServer
 
 pytestmark = pytest.mark.timeout(900)
-
-PROBE_JS = """() => {
-  document.cookie = 'shiplab_probe=1; Path=/; Secure; SameSite=None; Partitioned';
-  const seen = document.cookie;
-  document.cookie = 'shiplab_probe=; Path=/; Secure; SameSite=None; Partitioned; Max-Age=0';
-  return seen;
-}"""
 
 
 @pytest.fixture(scope="module")
@@ -118,16 +113,9 @@ def test_no_cookie_student_graded_attempt_inside_moodle_frame(moodle: Moodle,
 def test_no_cookie_teacher_deep_links_through_select_content(moodle: Moodle,
                                                              frameless) -> None:  # type: ignore[no-untyped-def]
     needs(moodle, "course", "type_id")
-    course, type_id = moodle.state["course"], moodle.state["type_id"]
+    course = moodle.state["course"]
     page = frameless("teacher1")
-    page.goto(f"{moodle.url}/course/modedit.php?add=lti&return=0&course={course['course_id']}"
-              f"&section=0&typeid={type_id}")
-    page.click("#id_selectcontent")
-    picker = page.frame_locator("#contentitem-page-iframe")
-    try:
-        picker.locator("#deep-link-form").wait_for()
-    finally:
-        shot(moodle, page, "no-cookie-teacher-1-select-content")
+    picker = open_select_content(moodle, page, "no-cookie-teacher-1-select-content")
     picker.locator("input[name=assignment][value=zigzag-10-10-imo]").check()
     picker.locator("#deep-link-form button[type=submit]").click()
     wait_until(lambda: "zig-zag" in page.input_value("#id_name"), 30,

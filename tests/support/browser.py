@@ -24,6 +24,16 @@ CHROMIUM_ARGS = [
 BLOCK = 2  # ContentSetting CONTENT_SETTING_BLOCK
 
 
+# Sets a partitioned probe cookie from the page, reads document.cookie back, deletes the probe:
+# "" where the frame keeps no cookie at all, "shiplab_probe=1…" where it keeps partitioned ones.
+PROBE_JS = """() => {
+  document.cookie = 'shiplab_probe=1; Path=/; Secure; SameSite=None; Partitioned';
+  const seen = document.cookie;
+  document.cookie = 'shiplab_probe=; Path=/; Secure; SameSite=None; Partitioned; Max-Age=0';
+  return seen;
+}"""
+
+
 def write_frame_cookie_block(profile_dir: Path, embedded_origin: str, top_origin: str) -> None:
     """A profile whose cookie rule blocks ``embedded_origin``'s cookies and storage whenever the
     top-level page is on ``top_origin`` (primary pattern = the cookie's site, secondary = the

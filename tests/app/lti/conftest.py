@@ -8,11 +8,15 @@ link and (for administration tests) their own extra platforms.
 from __future__ import annotations
 
 from collections.abc import Iterator
+from pathlib import Path
 
 import pytest
 
+from app.lti.storage import DbKvStore, KvStore, RedisKvStore
+from app.store.db import get_session_factory, migrate
 from tests.app.lti.flow import START_TIMEOUT_S, Pair, shiplab
 from tests.support.lti_platform import TestPlatform
+from tests.support.redis_store import REDIS_URL, redis_up
 from tests.support.server import LiveServer
 
 # Short retry delays so that outbox retries happen within a test (production default: 2 s base).
@@ -53,3 +57,16 @@ def new_platform(tool: LiveServer) -> Iterator[TestPlatform]:
         yield platform
     finally:
         platform.stop()
+
+
+@pytest.fixture(params=["db", "redis"])
+def store(request: pytest.FixtureRequest, tmp_path: Path) -> Iterator[KvStore]:
+    """The expiring key-value store on each real backend: a migrated SQLite file, and Redis."""
+    if request.param == "redis":
+        if not redis_up():
+            pytest.skip("no Redis at 127.0.0.1:6379")
+        yield RedisKvStore(REDIS_URL)
+        return
+    url = f"sqlite:///{tmp_path / 'kv.db'}"
+    migrate(url)
+    yield DbKvStore(get_session_factory(url))

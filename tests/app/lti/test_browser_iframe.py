@@ -26,16 +26,9 @@ from typing import Any
 import pytest
 
 from tests.app.lti.flow import shiplab, wait_for
-from tests.support.browser import context_without_frame_cookies
+from tests.support.browser import PROBE_JS, context_without_frame_cookies
 from tests.support.lti_platform import INSTRUCTOR, LEARNER, LaunchSpec, TestPlatform
 from tests.support.server import LiveServer
-
-PROBE_JS = """() => {
-  document.cookie = 'shiplab_probe=1; Path=/; Secure; SameSite=None; Partitioned';
-  const seen = document.cookie;
-  document.cookie = 'shiplab_probe=; Path=/; Secure; SameSite=None; Partitioned; Max-Age=0';
-  return seen;
-}"""
 
 
 @pytest.fixture(scope="module")

@@ -18,6 +18,7 @@ import pytest
 
 from tests.app.lti.flow import START_TIMEOUT_S, Browser, Pair, launch, shiplab, token_of
 from tests.support.lti_platform import INSTRUCTOR, LEARNER, LaunchSpec, TestPlatform
+from tests.support.redis_store import REDIS_URL, redis_up
 from tests.support.server import LiveServer
 
 IDLE_S, MAX_S = 4, 20
@@ -169,22 +170,10 @@ def test_the_session_ends_at_its_absolute_lifetime_even_in_use(short_lived: Pair
     assert dashboard(short_lived.tool, token) == 401
 
 
-REDIS_URL = "redis://127.0.0.1:6379/15"
-
-
-def _redis_up() -> bool:
-    try:
-        import redis
-
-        return bool(redis.Redis.from_url(REDIS_URL, socket_connect_timeout=0.5).ping())
-    except Exception:  # noqa: BLE001
-        return False
-
-
 def test_revocation_reaches_every_replica_through_redis(tmp_path: Path) -> None:
     """Two tool processes on one database and one Redis (SHIPLAB_REDIS_URL): a session opened
     on one works on the other, and a relaunch or logout on either ends it on both."""
-    if not _redis_up():
+    if not redis_up():
         pytest.skip("no Redis at 127.0.0.1:6379")
     import redis
 

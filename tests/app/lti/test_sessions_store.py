@@ -7,31 +7,13 @@ import hashlib
 import json
 import time
 import uuid
-from collections.abc import Iterator
-from pathlib import Path
-
-import pytest
 
 from app.lti.session import LaunchSession
 from app.lti.sessions_store import MAX_SESSIONS_PER_USER, LaunchSessionStore
-from app.lti.storage import DbKvStore, KvStore, RedisKvStore
-from app.store.db import get_session_factory, migrate
-from tests.app.lti.test_storage import REDIS_URL, _redis_up
+from app.lti.storage import KvStore
 
 SESSION = LaunchSession(owner_id=7, course_id=3, role="mentor", platform_id=1, link_id=5,
                         launch_id="lti1p3-launch-x", mentees=("s1", "s2"))
-
-
-@pytest.fixture(params=["db", "redis"])
-def store(request: pytest.FixtureRequest, tmp_path: Path) -> Iterator[KvStore]:
-    if request.param == "redis":
-        if not _redis_up():
-            pytest.skip("no Redis at 127.0.0.1:6379")
-        yield RedisKvStore(REDIS_URL)
-        return
-    url = f"sqlite:///{tmp_path / 'kv.db'}"
-    migrate(url)
-    yield DbKvStore(get_session_factory(url))
 
 
 def _user() -> str:

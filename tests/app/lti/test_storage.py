@@ -4,36 +4,12 @@ from __future__ import annotations
 
 import time
 import uuid
-from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
 
-from app.lti.storage import DbKvStore, KvLaunchDataStorage, KvStore, RedisKvStore
-from app.store.db import get_session_factory, migrate
-
-REDIS_URL = "redis://127.0.0.1:6379/15"
-
-
-def _redis_up() -> bool:
-    try:
-        import redis
-
-        return bool(redis.Redis.from_url(REDIS_URL, socket_connect_timeout=0.5).ping())
-    except Exception:  # noqa: BLE001
-        return False
-
-
-@pytest.fixture(params=["db", "redis"])
-def store(request: pytest.FixtureRequest, tmp_path: Path) -> Iterator[KvStore]:
-    if request.param == "redis":
-        if not _redis_up():
-            pytest.skip("no Redis at 127.0.0.1:6379")
-        yield RedisKvStore(REDIS_URL)
-        return
-    url = f"sqlite:///{tmp_path / 'kv.db'}"
-    migrate(url)
-    yield DbKvStore(get_session_factory(url))
+from app.lti.storage import KvLaunchDataStorage, KvStore, RedisKvStore
+from tests.support.redis_store import REDIS_URL, redis_up
 
 
 def test_values_round_trip_expire_and_delete(store: KvStore) -> None:
@@ -63,7 +39,7 @@ def test_pylti1p3_launch_storage_needs_no_session_cookie(store: KvStore) -> None
 
 def test_a_tool_configured_with_redis_keeps_launch_data_there(tmp_path: Path) -> None:
     """A live tool with SHIPLAB_REDIS_URL: Deep Linking restores the launch from Redis."""
-    if not _redis_up():
+    if not redis_up():
         pytest.skip("no Redis at 127.0.0.1:6379")
     import redis
 

@@ -19,9 +19,10 @@ def test_favicon_ico_answers_with_the_svg_icon(module_server: LiveServer) -> Non
 
 def test_lab_and_lti_pages_link_an_icon_that_loads(module_server: LiveServer) -> None:
     with httpx.Client(base_url=module_server.url) as client:
-        for path in ("/", "/runs", "/lti/config"):
+        # /lti/config is for administrators: anonymous callers get its refusal, an LTI page too
+        for path, status in (("/", 200), ("/runs", 200), ("/lti/config", 403)):
             page = client.get(path)
-            assert page.status_code == 200, path
+            assert page.status_code == status, path
             icon = re.search(r'<link rel="icon" href="([^"]+)"', page.text)
             assert icon is not None, f"{path} names no icon"
             assert client.get(icon.group(1)).status_code == 200, (path, icon.group(1))
