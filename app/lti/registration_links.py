@@ -161,6 +161,6 @@ def is_live(db: Session, link_id: int) -> bool:
 def missing_link_message(purpose: str = REGISTRATION) -> str:
     if purpose == REGISTRATION:
         return ("Registering a platform needs a one-time registration link from the ShipLab "
-                "administrator: `shiplab registration create-link` prints the URL to paste into "
+                "administrator: “shiplab registration create-link” prints the URL to paste into "
                 "the LMS as the tool's registration URL.")
-    return "An administrator login link comes from `shiplab admin login-link`."
+    return "An administrator login link comes from “shiplab admin login-link”."

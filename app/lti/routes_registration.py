@@ -152,9 +152,9 @@ def _refuse_known_issuer(known: list[PlatformInfo], grant: links.LinkInfo) -> No
         raise RegistrationFailed(
             f"this issuer is already registered (platform {ids}); nothing was changed. If the "
             "LMS really needs a second, separate registration (its users start with new "
-            "accounts), create a link with `shiplab registration create-link "
-            "--allow-existing-issuer`; otherwise keep using the existing registration "
-            "(`shiplab platforms list`).")
+            "accounts), create a link with “shiplab registration create-link "
+            "--allow-existing-issuer”; otherwise keep using the existing registration "
+            "(“shiplab platforms list”).")
 
 
 async def register(rt: LtiRuntime, db: DbSession, base_url: str, config_url_text: str,
@@ -238,7 +238,7 @@ async def dynamic_registration(request: Request, db: DbSession, link: str = "",
         info = await run_in_threadpool(functools.partial(_store, db, checked, result, grant))
     except (RegistrationFailed, PlatformError) as exc:
         return _failed(f"Registration refused: {exc}. This registration link is now used; "
-                       "create a new one (`shiplab registration create-link`) to try again.")
+                       "create a new one (“shiplab registration create-link”) to try again.")
     return render("registered.html", title="Dynamic Registration", ok=True, platform=info,
                   message=f"{rt.lti.tool_name} is registered with {info.issuer} "
                           f"(client id {info.client_id}).")
