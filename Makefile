@@ -12,14 +12,22 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install --quiet -e '.[dev]'
 	touch $(STAMP)
 
-# Browser assets (web): the partial Plotly bundle is copied from the npm registry's package into
-# static/vendor (gitignored, never a CDN); axe-core stays in node_modules for the a11y test.
-ASSETS := static/vendor/plotly-basic.min.js
+# Browser assets (web): the partial Plotly bundle, Swagger UI (/docs) and ReDoc (/redoc) are copied
+# from the npm registry's packages into static/vendor (gitignored, never a CDN: the page CSP refuses
+# one); axe-core stays in node_modules for the a11y test.
+ASSETS := static/vendor/plotly-basic.min.js static/vendor/swagger-ui/swagger-ui-bundle.js \
+	static/vendor/swagger-ui/swagger-ui.css static/vendor/redoc/redoc.standalone.js
 
-$(ASSETS): package.json package-lock.json
+$(ASSETS) &: package.json package-lock.json
 	npm ci --no-audit --no-fund --loglevel=error
-	mkdir -p static/vendor
-	cp node_modules/plotly.js-basic-dist-min/plotly-basic.min.js $(ASSETS)
+	mkdir -p static/vendor/swagger-ui static/vendor/redoc
+	cp node_modules/plotly.js-basic-dist-min/plotly-basic.min.js static/vendor/
+	cp node_modules/swagger-ui-dist/swagger-ui-bundle.js node_modules/swagger-ui-dist/swagger-ui.css \
+		static/vendor/swagger-ui/
+	# ReDoc's sidebar logo is an <img> from cdn.redoc.ly (refused by the CSP): a data: URL instead.
+	sed 's#https://cdn.redoc.ly/redoc/logo-mini.svg#data:,#' \
+		node_modules/redoc/bundles/redoc.standalone.js >static/vendor/redoc/redoc.standalone.js
+	touch $(ASSETS)
 
 install: $(STAMP) $(ASSETS)
 

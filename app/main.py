@@ -17,6 +17,7 @@ from fastapi import FastAPI
 from starlette.middleware.sessions import SessionMiddleware
 
 from app import api, lti, web
+from app.api import docs_pages
 from app.api.limits import BodySizeLimitMiddleware
 from app.api.problems import install_problem_handlers
 from app.core import log_redaction
@@ -57,10 +58,11 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     ensure_private_dir(settings.data_dir)  # secret key, LTI keys, SQLite: 0700/0600
     migrate(str(settings.database_url))
     app = FastAPI(title="ShipLab", version="1", description=DESCRIPTION,
-                  openapi_url="/openapi.json", docs_url="/docs", redoc_url="/redoc")
+                  openapi_url="/openapi.json", docs_url=None, redoc_url=None)
     app.state.settings = settings
     install_problem_handlers(app)
     api.install(app)
+    docs_pages.install(app)  # local Swagger UI and ReDoc (FastAPI's use a CDN the CSP refuses)
     web.install(app)
     lti.install(app)
     # Added last = outermost: LTI middleware and every route see request.session.
