@@ -16,6 +16,7 @@ from app.api.responses import problems
 from app.api.simulations import IdempotencyKeyHeader, translate
 from app.deps import DbSession, SettingsDep
 from app.grading import Assignment, Submission, get_assignment, list_assignments
+from app.grading.grader import answer_keys
 from app.services import grading as service
 from app.services.idempotency import IdempotencyMismatch
 from app.services.runner import Overloaded, SimulationFailed
@@ -80,6 +81,7 @@ async def grade(_limit: GradeRateLimit, body: GradeRequest, db: DbSession, token
         inline = False
     else:
         assignment, inline = body.assignment, True
+    refuse_unknown_answers(assignment, body.submission)
     try:
         graded = await service.grade_submission(
             db, settings=settings, assignment=assignment, submission=body.submission,
@@ -90,6 +92,20 @@ async def grade(_limit: GradeRateLimit, body: GradeRequest, db: DbSession, token
         raise translate(exc) from exc  # type: ignore[misc]
     headers = {"Idempotent-Replayed": "true"} if graded.replayed else None
     return JSONResponse(graded.body, headers=headers)
+
+
+def refuse_unknown_answers(assignment: Assignment, submission: Submission) -> None:
+    """422 naming each answer key the assignment does not ask (like unknown fields elsewhere):
+    a misspelt key was graded "No answer given" without saying why."""
+    unknown = sorted(set(submission.answers) - answer_keys(assignment))
+    if not unknown:
+        return
+    asked = ", ".join(sorted(answer_keys(assignment))) or "none (a design task: use design)"
+    errors = [{"loc": ["submission", "answers", key], "field": f"submission.answers.{key}",
+               "msg": f"This assignment asks no {key!r}; its answer keys: {asked}",
+               "type": "unknown_answer_key"} for key in unknown]
+    raise Problem(422, "; ".join(f"{e['field']}: {e['msg']}" for e in errors),
+                  type_name="validation", title="Invalid request", errors=errors)
 
 
 @router.get("/assignments", summary="The built-in assignment catalogue")

@@ -152,6 +152,11 @@ def install_problem_handlers(app: FastAPI) -> None:
         renderer = _html_renderer(request)
         if renderer is not None:
             return renderer(request, 422, "The form has errors.", errors)
+        if any(e["type"] == "json_invalid" for e in errors):
+            # Not a field problem: the body is not JSON at all (docs/api.md, 400 invalid-json).
+            return problem_response(400, "The body is not valid JSON: " + errors[0]["msg"],
+                                    type_name="invalid-json", title="Invalid JSON",
+                                    instance=request.url.path, errors=errors)
         return validation_problem(errors, instance=request.url.path)
 
     @app.exception_handler(Problem)

@@ -153,6 +153,12 @@ def _grade_target(target: Target, metrics: dict[str, Any], simulated: bool, fail
                       f"Not reached: {target.metric} = {_fmt(value)}.")
 
 
+def answer_keys(assignment: Assignment) -> set[str]:
+    """The keys a submission's ``answers`` may use: each question's metric or criterion."""
+    return {q.metric if isinstance(q, MetricQuestion) else q.criterion
+            for q in assignment.questions}
+
+
 def grade(assignment: Assignment, submission: Submission) -> GradeResult:
     """Re-simulate the assignment (with the student's design, if any) and score the submission.
 
@@ -182,10 +188,14 @@ def grade(assignment: Assignment, submission: Submission) -> GradeResult:
     score = points / max_points if max_points > 0 else 0.0
     passed = sum(1 for t in tests if t.max_points > 0 and t.points >= t.max_points)
     graded = sum(1 for t in tests if t.max_points > 0)
+    # A question run's metrics and criteria ARE the answers: shown only with reveal_reference.
+    # (A design run's metrics are the student's own design, always shown.)
+    hidden = bool(assignment.questions) and not assignment.targets \
+        and not assignment.reveal_reference
     return GradeResult(
         score=round(score, 6), points=points, max_points=max_points, tests=tests,
-        metrics=(response or {}).get("metrics") or {},
-        criteria=(response or {}).get("criteria") or [],
+        metrics={} if hidden else (response or {}).get("metrics") or {},
+        criteria=[] if hidden else (response or {}).get("criteria") or [],
         warnings=(response or {}).get("warnings") or [],
         version=str((response or {}).get("version") or getattr(simcore, "__version__", "")),
         assignment_id=assignment.id,

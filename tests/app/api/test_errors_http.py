@@ -41,7 +41,7 @@ def test_validation_errors_list_each_field_path(module_server: LiveServer) -> No
     assert "ship.length_m" in response.json()["detail"]
 
 
-def test_nan_and_malformed_json_are_422(module_server: LiveServer) -> None:
+def test_nan_is_422_and_malformed_json_is_400(module_server: LiveServer) -> None:
     nan = httpx.post(f"{module_server.url}/api/v1/simulations",
                      content=b'{"ship": {"preset": "paper-table1", "length_m": NaN},'
                              b' "manoeuvre": {"kind": "turning_circle"}}',
@@ -50,7 +50,12 @@ def test_nan_and_malformed_json_are_422(module_server: LiveServer) -> None:
     assert any(e["field"] == "ship.length_m" for e in nan.json()["errors"])
     broken = httpx.post(f"{module_server.url}/api/v1/simulations", content=b'{"ship": ',
                         headers={"content-type": "application/json"})
-    assert broken.status_code == 422 and broken.headers["content-type"] == PROBLEM
+    # Not JSON at all is not a field error: 400 invalid-json, as docs/api.md says.
+    assert broken.status_code == 400 and broken.headers["content-type"] == PROBLEM
+    assert broken.json()["type"].endswith("/problems/invalid-json")
+    bad_bytes = httpx.post(f"{module_server.url}/api/v1/simulations", content=b'{"\xff": 1}',
+                           headers={"content-type": "application/json"})
+    assert bad_bytes.status_code == 400 and bad_bytes.headers["content-type"] == PROBLEM
 
 
 def test_oversized_body_is_413_problem(module_server: LiveServer) -> None:

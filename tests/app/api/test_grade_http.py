@@ -32,7 +32,9 @@ def test_grading_a_known_assignment(module_server: LiveServer, token: str) -> No
     assert [(t["name"], t["points"], t["max_points"]) for t in body["tests"]] == [
         ("advance", 1, 1), ("transfer", 0, 1), ("tactical diameter", 1, 1)]
     assert all(t["message"] for t in body["tests"])
-    assert body["metrics"]["advance_m"] == pytest.approx(metrics["advance_m"])
+    # reveal_reference is false: the re-simulated metrics (the answer key) are not sent.
+    assert body["metrics"] == {} and body["criteria"] == []
+    assert str(round(metrics["transfer_m"], 1)) not in response.text
     assert body["gradable"] is True and body["attempt_id"] >= 1
     assert count_rows(module_server, "grade_attempts", "student_id = 's-1'") == 1
 
@@ -70,3 +72,26 @@ def test_catalogue_is_public(module_server: LiveServer) -> None:
     assert {"paper-turning-circle", "zigzag-10-10-imo", "rudder-area-design-td4l"} <= ids
     one = httpx.get(f"{module_server.url}/api/v1/assignments/paper-turning-circle").json()
     assert one["request"]["manoeuvre"]["kind"] == "turning_circle"
+
+
+def test_reveal_reference_sends_the_reference_metrics(module_server: LiveServer, token: str
+                                                      ) -> None:
+    inline = {"title": "inline", "request": PAPER_TURN, "reveal_reference": True,
+              "questions": [{"metric": "advance_m", "points": 1}]}
+    advance = simcore.simulate(PAPER_TURN)["metrics"]["advance_m"]
+    response = httpx.post(f"{module_server.url}/api/v1/grade", headers=bearer(token), json={
+        "assignment": inline, "submission": {"answers": {"advance_m": advance}}}, timeout=30)
+    assert response.status_code == 200, response.text
+    assert response.json()["metrics"]["advance_m"] == pytest.approx(advance)
+
+
+def test_unknown_answer_key_is_refused_naming_it(module_server: LiveServer, token: str) -> None:
+    response = httpx.post(f"{module_server.url}/api/v1/grade", headers=bearer(token), json={
+        "assignment": "paper-turning-circle", "student_id": "s-typo",
+        "submission": {"answers": {"advance_m": 250.0, "advanse_m": 250.0}}}, timeout=30)
+    assert response.status_code == 422 and response.headers["content-type"] == PROBLEM
+    body = response.json()
+    assert body["type"].endswith("/problems/validation")
+    assert [e["field"] for e in body["errors"]] == ["submission.answers.advanse_m"]
+    assert "advance_m" in body["errors"][0]["msg"]  # says which keys the assignment asks
+    assert count_rows(module_server, "grade_attempts", "student_id = 's-typo'") == 0

@@ -125,3 +125,18 @@ def test_a_405_allows_every_documented_method(module_server: LiveServer, spec: d
         answer = httpx.request(method, f"{module_server.url}{path}")
         assert answer.status_code == 405
         assert set(answer.headers["allow"].split(", ")) == documented, method
+
+
+def test_token_endpoints_declare_bearer_security(module_server: LiveServer) -> None:
+    schema = httpx.get(f"{module_server.url}/openapi.json").json()
+    scheme = schema["components"]["securitySchemes"]["bearerAuth"]
+    assert (scheme["type"], scheme["scheme"]) == ("http", "bearer")
+    paths = schema["paths"]
+    # Only a token will do:
+    assert paths["/api/v1/grade"]["post"]["security"] == [{"bearerAuth": []}]
+    assert paths["/api/v1/courses/{course_key}/runs"]["get"]["security"] == [{"bearerAuth": []}]
+    # A token or the browser session (the empty requirement):
+    assert paths["/api/v1/simulations"]["post"]["security"] == [{"bearerAuth": []}, {}]
+    assert paths["/api/v1/simulations/{run_id}"]["get"]["security"] == [{"bearerAuth": []}, {}]
+    # Public operations name none.
+    assert "security" not in paths["/api/v1/assignments"]["get"]

@@ -33,7 +33,7 @@ def test_turning_circle_score_and_tests() -> None:
     assert result.score == pytest.approx(2 / 3, abs=1e-6)
     assert "too high" in result.tests[1].message
     assert str(round(metrics["transfer_m"], 1)) not in result.tests[1].message  # not revealed
-    assert result.metrics["advance_m"] == pytest.approx(metrics["advance_m"])
+    assert result.metrics == {} and result.criteria == []  # the reference is the answer key
 
 
 def test_missing_and_wrongly_typed_answers_score_zero() -> None:
