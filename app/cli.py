@@ -11,6 +11,8 @@ import importlib
 import sys
 from collections.abc import Sequence
 
+from app import cli_database
+
 SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "simulate": ("simcore.cli", "run a manoeuvre (JSON in/out, or a Table 2-style table)"),
     "serve": ("app.serve_cli", "start the web lab (HTTP server)"),
@@ -21,6 +23,8 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
                      "one-time Dynamic Registration links for an LMS (create, list, revoke)"),
     "admin": ("app.lti.admin_cli", "one-time administrator login link for /lti/config"),
 }
+# Commands on the server's data: they take its settings and say which database they use.
+ADMIN_COMMANDS = {"tokens", "platforms", "keys", "registration", "admin"}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -33,8 +37,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         if name == chosen:
             module = importlib.import_module(module_name)
             module.add_arguments(sub_parser)
+            if name in ADMIN_COMMANDS:
+                cli_database.add_arguments(sub_parser)
             sub_parser.set_defaults(_run=module.run)
     args = parser.parse_args(argv)
+    if args.command in ADMIN_COMMANDS:
+        refused = cli_database.check(args.command, args)
+        if refused is not None:
+            return refused
     return int(args._run(args))
 
 

@@ -100,10 +100,10 @@ def test_a_too_open_data_directory_is_tightened_on_start(tmp_path: Path) -> None
 def test_the_cli_creates_the_database_private(tmp_path: Path) -> None:
     server = Umask022Server(data_dir=tmp_path / "logs")
     server.store = tmp_path / "var"
-    # The CLI may run before any server ever did (it migrates the database itself).
+    # The CLI may run before any server ever did (with --create it migrates a new database).
     result = subprocess.run(
         ["sh", "-c", 'umask 022 && exec "$0" "$@"', sys.executable, "-m", "app.cli",
-         "tokens", "create", "--course", "CLI101", "--name", "first"],
+         "tokens", "create", "--course", "CLI101", "--name", "first", "--create"],
         env=server.environment(), capture_output=True, text=True, check=True, timeout=60)
     assert result.stdout.startswith("slt_")
     assert stat.S_IMODE(server.store.stat().st_mode) == 0o700
