@@ -31,8 +31,12 @@ $(ASSETS) &: package.json package-lock.json
 
 install: $(STAMP) $(ASSETS)
 
+# `make run PORT=8080 HOST=0.0.0.0`: where the lab listens (default 127.0.0.1:8000).
+HOST ?= 127.0.0.1
+PORT ?= 8000
+
 run: install
-	$(BIN)/shiplab serve
+	$(BIN)/shiplab serve --host $(HOST) --port $(PORT)
 
 test: install
 	$(BIN)/python -m pytest
