@@ -2,9 +2,10 @@
 
 The only change to a curl command is the server's address (the doc says 127.0.0.1:8000); the
 token the grading example reads from ``$SHIPLAB_TOKEN`` is made with ``shiplab tokens create``.
-A JSON block is a grade request (posted), an inline assignment (graded), a grade answer (its
-keys are the real answer's), a problem document or one field error (reproduced from what it
-names); a block that is none of these fails the test, so a new example must be runnable too.
+A JSON block is a grade request (posted), an inline assignment (graded), a grade answer (the
+real answer to the doc's grade request, but for its attempt id and the warnings it cuts short),
+a problem document or one field error (reproduced from what it names); a block that is none of
+these fails the test, so a new example must be runnable too.
 """
 
 from __future__ import annotations
@@ -101,11 +102,15 @@ def test_json_example_is_real(text: str, module_server: LiveServer, token: str) 
         design = {p["path"]: p["min"] for p in example.get("parameters", [])}
         _graded(module_server, token, {"assignment": example,
                                        "submission": {"design": design}})
-    elif "attempt_id" in example:
-        real = _graded(module_server, token, {"assignment": example["assignment_id"],
-                                              "submission": {}})
-        assert set(example) == set(real)
-        assert set(example["tests"][0]) == set(real["tests"][0])
+    elif "attempt_id" in example:  # the answer to the doc's grade request, all but its id
+        request = next(json.loads(b) for b in blocks("json") if '"submission"' in b)
+        real = _graded(module_server, token, request)
+        # Warnings are printed cut short ("…"): each is the start of the real one.
+        assert len(real["warnings"]) == len(example["warnings"])
+        for printed, full in zip(example["warnings"], real["warnings"], strict=True):
+            assert full.startswith(printed.removesuffix("…")), full
+        same = {"attempt_id": example["attempt_id"], "warnings": example["warnings"]}
+        assert {**real, **same} == example
     elif "status" in example:
         _problem_example(example, module_server)
     elif "loc" in example:
