@@ -14,7 +14,8 @@ $(STAMP): pyproject.toml
 
 # Browser assets (web): the partial Plotly bundle, Swagger UI (/docs) and ReDoc (/redoc) are copied
 # from the npm registry's packages into static/vendor (gitignored, never a CDN: the page CSP refuses
-# one); axe-core stays in node_modules for the a11y test.
+# one); ReDoc's sidebar logo, an <img> from cdn.redoc.ly, is rewritten to a data: URL. axe-core
+# stays in node_modules for the a11y test.
 ASSETS := static/vendor/plotly-basic.min.js static/vendor/swagger-ui/swagger-ui-bundle.js \
 	static/vendor/swagger-ui/swagger-ui.css static/vendor/redoc/redoc.standalone.js
 
@@ -24,7 +25,6 @@ $(ASSETS) &: package.json package-lock.json
 	cp node_modules/plotly.js-basic-dist-min/plotly-basic.min.js static/vendor/
 	cp node_modules/swagger-ui-dist/swagger-ui-bundle.js node_modules/swagger-ui-dist/swagger-ui.css \
 		static/vendor/swagger-ui/
-	# ReDoc's sidebar logo is an <img> from cdn.redoc.ly (refused by the CSP): a data: URL instead.
 	sed 's#https://cdn.redoc.ly/redoc/logo-mini.svg#data:,#' \
 		node_modules/redoc/bundles/redoc.standalone.js >static/vendor/redoc/redoc.standalone.js
 	touch $(ASSETS)
