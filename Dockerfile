@@ -5,13 +5,18 @@
 # Without SHIPLAB_DATABASE_URL it uses SQLite in /var/lib/shiplab (fine for one container);
 # deploy/compose.yaml and deploy/k8s/ run it on PostgreSQL (+ Redis for LTI state).
 
-# --- browser assets: the partial Plotly bundle from the npm registry (never a CDN at run time)
+# --- browser assets from the npm registry (never a CDN at run time): the partial Plotly bundle,
+#     Swagger UI (/docs) and ReDoc (/redoc), copied as the Makefile's asset step does
 FROM node:20-bookworm-slim AS assets
 WORKDIR /src
 COPY package.json package-lock.json ./
 RUN npm ci --omit=dev --no-audit --no-fund --loglevel=error \
- && mkdir -p static/vendor \
- && cp node_modules/plotly.js-basic-dist-min/plotly-basic.min.js static/vendor/plotly-basic.min.js
+ && mkdir -p static/vendor/swagger-ui static/vendor/redoc \
+ && cp node_modules/plotly.js-basic-dist-min/plotly-basic.min.js static/vendor/plotly-basic.min.js \
+ && cp node_modules/swagger-ui-dist/swagger-ui-bundle.js node_modules/swagger-ui-dist/swagger-ui.css \
+       static/vendor/swagger-ui/ \
+ && sed 's#https://cdn.redoc.ly/redoc/logo-mini.svg#data:,#' \
+       node_modules/redoc/bundles/redoc.standalone.js >static/vendor/redoc/redoc.standalone.js
 
 # --- application
 FROM python:3.11-slim-bookworm
