@@ -99,7 +99,8 @@ def format_table(request: dict[str, Any], response: dict[str, Any]) -> str:
     if response["criteria"]:
         lines.append("IMO criteria:")
         for c in response["criteria"]:
-            verdict = "pass" if c["passed"] else "FAIL"
+            verdict = ("not applicable" if c.get("status") == "not_applicable"
+                       else "pass" if c["passed"] else "FAIL")
             lines.append(f"  {c['name']}: {_fmt(c['value'])} {c['unit']} <= "
                          f"{_fmt(c['limit'])} {c['unit']}  {verdict}")
     for w in response["warnings"]:

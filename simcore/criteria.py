@@ -40,12 +40,28 @@ TACTICAL_DIAMETER_LIMIT_L = 5.0
 INITIAL_TURNING_LIMIT_L = 2.5
 
 
+# IMO MSC.137(76) 5.3.1 asks for the turning test at the maximum rudder angle. The lab's ships
+# carry no maximum of their own, so the usual 35 deg is taken as the maximum: a run at 35 deg or
+# more is the test; at a smaller angle the criterion does not apply (it is not a failure).
+MAX_RUDDER_DEG = 35.0
+
+STATUS_PASS, STATUS_FAIL, STATUS_NOT_APPLICABLE = "pass", "fail", "not_applicable"
+
+
 def criterion(name: str, value: float | None, limit: float, unit: str, rule: str,
-              note: str | None = None) -> dict[str, Any]:
+              note: str | None = None, not_applicable: str | None = None) -> dict[str, Any]:
+    """One criterion. ``status`` is "pass", "fail" or "not_applicable" (then ``reason`` says
+    why); ``passed`` is true only for "pass", so older clients never read a pass they should
+    not."""
+    passed = value is not None and value <= limit and not_applicable is None
+    status = (STATUS_NOT_APPLICABLE if not_applicable is not None
+              else STATUS_PASS if passed else STATUS_FAIL)
     item: dict[str, Any] = {
         "name": name, "value": value, "limit": limit, "unit": unit,
-        "passed": (value is not None and value <= limit), "rule": rule,
+        "passed": passed, "status": status, "rule": rule,
     }
+    if not_applicable is not None:
+        item["reason"] = not_applicable
     if note:
         item["note"] = note
     return item
@@ -53,15 +69,16 @@ def criterion(name: str, value: float | None, limit: float, unit: str, rule: str
 
 def turning_criteria(metrics: dict[str, float | None], length_m: float,
                      rudder_deg: float) -> list[dict[str, Any]]:
-    note = None
-    if abs(abs(rudder_deg) - 35.0) > 1e-9:
-        note = (f"IMO asks for the maximum rudder angle (35 deg); this run used "
-                f"{abs(rudder_deg):g} deg")
+    reason = None
+    if abs(rudder_deg) < MAX_RUDDER_DEG - 1e-9:
+        reason = (f"IMO judges advance and tactical diameter at the maximum rudder angle "
+                  f"({MAX_RUDDER_DEG:g} deg); this run used {abs(rudder_deg):g} deg, so the "
+                  "limits do not apply to it")
     return [
         criterion("advance", metrics.get("advance_m"), ADVANCE_LIMIT_L * length_m, "m",
-                  _RULE_ADVANCE, note),
+                  _RULE_ADVANCE, not_applicable=reason),
         criterion("tactical_diameter", metrics.get("tactical_diameter_m"),
-                  TACTICAL_DIAMETER_LIMIT_L * length_m, "m", _RULE_TD, note),
+                  TACTICAL_DIAMETER_LIMIT_L * length_m, "m", _RULE_TD, not_applicable=reason),
     ]
 
 

@@ -36,8 +36,34 @@ def test_turning_criteria_limits_and_pass_fail() -> None:
                                       100.0, -35.0)
     assert [(c["name"], c["limit"], c["passed"]) for c in items] == [
         ("advance", 450.0, True), ("tactical_diameter", 500.0, False)]
-    assert "note" not in items[0]
-    assert "note" in criteria.turning_criteria({"advance_m": 1.0}, 100.0, -20.0)[0]
+    assert [c["status"] for c in items] == ["pass", "fail"]
+    assert "reason" not in items[0]
+
+
+@pytest.mark.parametrize("rudder_deg", [-10.0, 20.0, -34.9])
+def test_turning_criteria_below_maximum_rudder_are_not_applicable(rudder_deg: float) -> None:
+    """A 10 deg turn of the paper's ship has TD > 5 L, an unstable ship's 10 deg turn has a tiny
+    one: neither is an IMO verdict, because IMO tests at the maximum rudder angle."""
+    ship = simcore.presets.get_preset("paper-table1")
+    result = simcore.simulate({"ship": ship, "manoeuvre": {
+        "kind": "turning_circle", "speed_kn": 25, "rudder_deg": rudder_deg}})
+    items = result["criteria"]
+    assert [c["name"] for c in items] == ["advance", "tactical_diameter"]
+    for item in items:
+        assert item["status"] == "not_applicable" and item["passed"] is False
+        assert "maximum rudder angle (35 deg)" in item["reason"]
+        assert f"{abs(rudder_deg):g} deg" in item["reason"]
+        assert item["value"] is not None  # the measured value is still shown
+
+
+def test_turning_criteria_apply_at_maximum_rudder_of_the_model_run() -> None:
+    ship = simcore.presets.get_preset("paper-table1")
+    result = simcore.simulate({"ship": ship, "manoeuvre": {
+        "kind": "turning_circle", "speed_kn": 25, "rudder_deg": -35}})
+    for item in result["criteria"]:
+        expected = item["value"] <= item["limit"]
+        assert item["status"] == ("pass" if expected else "fail")
+        assert item["passed"] is expected and "reason" not in item
 
 
 def test_missing_value_fails() -> None:
