@@ -6,17 +6,30 @@ import math
 
 from . import limits
 from .derivatives import LinearModel
+from .linear import LinearSystem
 
 
-def stability_warnings(model: LinearModel, slow_time_constant_s: float | None,
+def stability_warnings(model: LinearModel, system: LinearSystem,
+                       slow_time_constant_s: float | None,
                        length_over_speed_s: float | None) -> list[str]:
+    """Judge directional stability by both eigenvalues of A (C > 0 and tr(A) < 0)."""
     c = model.stability_C
     if c <= 0.0:
         return [
-            f"The ship is directionally unstable: C = {c:.3e} <= 0. The linear model then has "
-            "no steady turn (r keeps growing), so the steady turning radius is not defined and "
-            "the results depend on the duration. Check the derivatives, or make the ship more "
-            "stable (more rudder/skeg area aft, a longer or slimmer hull)."
+            f"The ship is directionally unstable: C = {c:.3e} <= 0, so one eigenvalue of the "
+            "sway-yaw system is positive. The linear model still has a steady turn for every "
+            "rudder angle, but it is unstable: a run from a straight course never settles "
+            "into it (only a reverse spiral, which steers the rudder to hold a yaw rate, "
+            "reaches it), so the steady values are not given and the results depend on the "
+            "duration. " + what_changes_c(model)
+        ]
+    if not system.stable:
+        return [
+            f"The ship is directionally unstable although C = {c:.3e} > 0: tr(A) = "
+            f"{system.trace:.3g} 1/s > 0, so both eigenvalues of the sway-yaw system have "
+            "positive real parts and every disturbance grows. Stability needs both C > 0 and "
+            "tr(A) < 0; tr(A) is set by the damping derivatives Y'v and N'r against the mass "
+            "and added-mass terms (m', I'z, Y'v., N'r.). Check these derivatives."
         ]
     if slow_time_constant_s is not None and length_over_speed_s is not None:
         prime = slow_time_constant_s / length_over_speed_s
@@ -27,6 +40,29 @@ def stability_warnings(model: LinearModel, slow_time_constant_s: float | None,
                 "derivative can make it unstable, and it takes long to settle into a steady turn."
             ]
     return []
+
+
+def what_changes_c(model: LinearModel) -> str:
+    """Which inputs change C = Y'v (N'r - m'x'G) - N'v (Y'r - m') in this model, with signs.
+
+    The rudder derivatives Y'd, N'd (rudder area, lift slope, rudder position) do not enter C,
+    so "more rudder area aft" cannot stabilise this model; the partial derivatives of C say what
+    does, for this ship.
+    """
+    d, m, xg = model.derivatives, model.m_prime, model.xG_prime
+    partials = (
+        ("x'G", " (centre of gravity forward of midship, ship.xcg_m)", -d.Yv * m),
+        ("N'r", "", d.Yv),
+        ("N'v", "", -(d.Yr - m)),
+        ("Y'v", "", d.Nr - m * xg),
+        ("Y'r", "", -d.Nv),
+    )
+    raise_c = [f"{'raise' if g > 0 else 'lower'} {sym}{hint} (dC/d{sym} = {g:.3g})"
+               for sym, hint, g in partials if g != 0.0]
+    return ("In this linear model the rudder (area, lift slope, position) does not enter C; "
+            "C depends on the hull derivatives Y'v, Y'r, N'v, N'r (from L, B, T and C_B by "
+            "Clarke's formulas, or ship.derivatives), on m' (mass) and on x'G. To raise C: "
+            + "; ".join(raise_c) + ".")
 
 
 def linear_range_warning(peak_v_prime: float, peak_r_prime: float,

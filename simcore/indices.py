@@ -44,6 +44,7 @@ def model_block(model: LinearModel, length_m: float, speed_m_s: float | None,
                 system: LinearSystem | None = None) -> dict[str, Any]:
     """The response's ``model`` block (contract names plus documented additions)."""
     nomoto = nomoto_prime(model, system)
+    prime = build_system(model, 1.0, 1.0)
     block: dict[str, Any] = {
         "name": "linear",
         "length_m": length_m,
@@ -54,7 +55,10 @@ def model_block(model: LinearModel, length_m: float, speed_m_s: float | None,
         "Iz_prime": model.Iz_prime,
         "xG_prime": model.xG_prime,
         "stability_C": model.stability_C,
-        "directionally_stable": model.stability_C > 0.0,
+        # Both eigenvalues in the left half-plane (C > 0 and tr(A) < 0); k = U/L > 0 scales
+        # A without changing either sign, so the prime system decides for every speed.
+        "directionally_stable": prime.stable,
+        "trace_A_prime": prime.trace,
         "water_density_kg_m3": water_density_kg_m3,
         "nomoto_prime": {k: nomoto[k] for k in ("K", "T", "T1", "T2", "T3")},
         "eigenvalues_prime": nomoto["eigenvalues"],

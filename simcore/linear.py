@@ -82,6 +82,20 @@ class LinearSystem:
         return self.lam1 if self.kind == "real" else self.mu
 
     @property
+    def stable(self) -> bool:
+        """Directionally stable: both eigenvalues of A have negative real parts.
+
+        For a 2x2 matrix that is det(A) > 0 (i.e. C > 0) AND tr(A) < 0; C > 0 alone also holds
+        when both eigenvalues are positive.
+        """
+        return self.det > 0.0 and self.mu < 0.0
+
+    @property
+    def trace(self) -> float:
+        """tr(A) (1/s): the sum of the eigenvalues."""
+        return 2.0 * self.mu
+
+    @property
     def rate_scale(self) -> float:
         """Largest eigenvalue modulus (1/s): the fastest time scale of the solution."""
         if self.kind == "complex":

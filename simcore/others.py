@@ -71,7 +71,7 @@ def pullout(system: LinearSystem, man: Manoeuvre, output: OutputOptions) -> RunR
     delta = man.rudder_deg * RAD
     rate = None if man.rudder_rate_deg_s is None else man.rudder_rate_deg_s * RAD
     sign = turn_sign(system, delta)
-    if system.det > 0.0:
+    if system.stable:
         v0, r0 = system.steady(delta)
     else:
         approach, _ = start_rudder(system, delta, None)
@@ -101,7 +101,7 @@ def pullout(system: LinearSystem, man: Manoeuvre, output: OutputOptions) -> RunR
         "duration_s": t_end,
     }
     warnings = []
-    if system.det <= 0.0:
+    if not system.stable:
         warnings.append(
             "Pull-out of an unstable ship: with the rudder amidships the yaw rate does not die "
             "out (in the linear model it grows), which is what directional instability means.")
@@ -113,7 +113,7 @@ def spiral(system: LinearSystem, man: Manoeuvre) -> RunResult:
     """Steady yaw rate against rudder angle (closed form; the linear model gives a line)."""
     angles = np.asarray(man.rudder_angles_deg, dtype=np.float64)
     warnings: list[str] = []
-    if system.det > 0.0:
+    if system.stable:
         v_u, r_u = system.steady(1.0)
         v = v_u * angles * RAD
         r = r_u * angles * RAD
@@ -128,8 +128,11 @@ def spiral(system: LinearSystem, man: Manoeuvre) -> RunResult:
         v, r_deg_s, radius, gain = nan, nan, nan, None
         peak_v = peak_r = 0.0
         warnings.append(
-            "The ship is unstable (C <= 0): the linear model has no steady turn, so the spiral "
-            "has no points; a real unstable ship shows a hysteresis loop around midship.")
+            "The ship is directionally unstable (C <= 0 or tr(A) >= 0): its linear steady turns "
+            "are unstable, never reached by holding a rudder angle, so the spiral test (which "
+            "holds each angle until the turn settles) has no points and no gain; a reverse "
+            "spiral would reach them, and a real unstable ship shows a hysteresis loop around "
+            "midship.")
     cols = {"rudder_deg": angles, "r_deg_s": r_deg_s, "v_m_s": v * system.speed_m_s,
             "radius_m": radius}
     metrics: dict[str, float | None] = {"yaw_rate_gain_deg_s_per_deg": gain,

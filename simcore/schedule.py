@@ -42,7 +42,7 @@ def turn_sign(system: LinearSystem, delta_rad: float) -> float:
     The steady yaw rate's sign when the ship is stable; otherwise the sign of the rudder's
     initial yaw acceleration.
     """
-    if system.det > 0.0:
+    if system.stable:
         _, r_ss = system.steady(delta_rad)
         if r_ss != 0.0:
             return math.copysign(1.0, r_ss)
@@ -52,7 +52,7 @@ def turn_sign(system: LinearSystem, delta_rad: float) -> float:
 def march_steps(system: LinearSystem, delta_rad: float) -> tuple[float, float]:
     """(first step, largest step) of the event march for a run with rudder ``delta_rad``."""
     r_ref = 0.0
-    if system.det > 0.0:
+    if system.stable:
         r_ref = abs(system.k * system.steady(delta_rad)[1])
     fast = system.rate_scale
     if r_ref <= 0.0:

@@ -109,7 +109,8 @@ def simulate(request: dict[str, Any], bounds: WorkBounds = DEFAULT_BOUNDS) -> di
     model = build_model(ship)
     system = _system(model, man.speed_m_s, ship.length_m)
     block = model_block(model, ship.length_m, man.speed_m_s, ship.water_density_kg_m3, system)
-    warnings = stability_warnings(model, block["nomoto"]["T1_s"], block["length_over_speed_s"])
+    warnings = stability_warnings(model, system, block["nomoto"]["T1_s"],
+                                  block["length_over_speed_s"])
     run = _exact(system, man, req.output)
     response_extra: dict[str, Any] = {}
     if req.solver.method == "fixed_step" and man.kind != "spiral":

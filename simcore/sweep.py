@@ -187,7 +187,7 @@ def _vectorised(system: LinearSystem, angles: FloatArray) -> dict[str, FloatArra
     y180 = y_cum[rows, col180]
     y_max, y_min = _extremes(unit, nodes, y_rate, edges_sorted, y_cum, delta[:, 0, 0], speed)
     radius = np.full(angles.size, np.nan)
-    if system.det > 0.0:
+    if system.stable:
         v_u, r_u = system.steady(1.0)
         vv = v_u * delta[:, 0, 0]
         radius = length * np.sqrt(1.0 + vv * vv) / np.abs(r_u * delta[:, 0, 0])

@@ -15,7 +15,7 @@ from .schedule import heading_crossing_with_rate, march_steps, start_rudder, tur
 
 def steady_turn(system: LinearSystem, delta_rad: float) -> dict[str, float | None]:
     """Closed-form steady turn: radius L sqrt(1 + v'^2) / |r'|, yaw rate and drift angle."""
-    if system.det <= 0.0:
+    if not system.stable:  # an unstable steady turn is never approached: no such value
         return {"steady_turning_radius_m": None, "steady_yaw_rate_deg_s": None,
                 "steady_drift_angle_deg": None}
     v_ss, r_ss = system.steady(delta_rad)

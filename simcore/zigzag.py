@@ -70,7 +70,8 @@ def zigzag(system: LinearSystem, man: Manoeuvre, output: OutputOptions) -> RunRe
         if "overshoot_2" not in events and system.growth_rate > 0.0:
             raise InvalidRequest([field_error(
                 ["manoeuvre", "rudder_deg"],
-                "this ship is directionally unstable (C <= 0) and the reversed rudder does not "
+                "this ship is directionally unstable (an eigenvalue of A with a positive real "
+                "part) and the reversed rudder does not "
                 "check its yaw in the linear model, so no overshoot can be measured; try a "
                 "larger rudder angle, a smaller heading_deg, or a stable ship", "not_checked")])
         if "overshoot_2" not in events:

@@ -107,7 +107,7 @@ def metric_rows(metrics: Mapping[str, Any]) -> list[MetricRow]:
     ]
 
 
-MODEL_SCALARS = ("m_prime", "Iz_prime", "xG_prime", "stability_C")
+MODEL_SCALARS = ("m_prime", "Iz_prime", "xG_prime", "stability_C", "trace_A_prime")
 
 
 def model_rows(model: Mapping[str, Any], overridden: Mapping[str, Any]) -> dict[str, Any]:
