@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 from . import limits
 from .derivatives import LinearModel
@@ -66,8 +67,12 @@ def what_changes_c(model: LinearModel) -> str:
 
 
 def linear_range_warning(peak_v_prime: float, peak_r_prime: float,
-                         rudder_deg: float | None) -> list[str]:
-    """Warn when |v'| or |r'| leave the range where linear derivatives are credible."""
+                         inside_rudder: Callable[[], float | None] | None) -> list[str]:
+    """Warn when |v'| or |r'| leave the range where linear derivatives are credible.
+
+    ``inside_rudder`` solves for the largest rudder angle whose run stays inside the range
+    (called only when this run is outside it; None for manoeuvres without one rudder angle).
+    """
     vt, rt = limits.LINEAR_RANGE_V_PRIME, limits.LINEAR_RANGE_R_PRIME
     if peak_v_prime <= vt and peak_r_prime <= rt:
         return []
@@ -80,11 +85,15 @@ def linear_range_warning(peak_v_prime: float, peak_r_prime: float,
         parts.append(f"|r'| reaches {peak_r_prime:.3g} (turning radius about "
                      f"{1.0 / peak_r_prime:.2g} L; threshold {rt:g}, i.e. 3.3 L)")
     advice = ""
-    if rudder_deg:
-        # The response from a straight course is proportional to the rudder angle.
-        scale = min(vt / max(peak_v_prime, 1e-300), rt / max(peak_r_prime, 1e-300))
-        advice = (f" For this ship about {abs(rudder_deg) * scale:.1f} deg of rudder stays "
-                  "inside the range.")
+    if inside_rudder is not None:
+        angle = inside_rudder()
+        if angle is None:
+            advice = (" Rerunning this manoeuvre with smaller rudder angles, none of 0.1 deg "
+                      "or more stays inside the range.")
+        else:
+            advice = (f" Rerunning this manoeuvre (exact solution, same duration rule), "
+                      f"rudder_deg = {angle:g} deg is the largest angle (to 0.1 deg) whose run "
+                      "stays inside the range; the response is not proportional to the angle.")
     return [
         "This run is outside the linear range of the model: " + "; ".join(parts) + ". The linear "
         "derivatives come from small-motion captive tests (Clarke 1983) and ignore the "

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from typing import Any
 
 from . import __version__, deadline
@@ -20,6 +21,7 @@ from .fixed_step import (
 from .indices import model_block
 from .linear import LinearSystem, SingularSystem, build_system
 from .others import initial_turning, pullout, spiral
+from .range_advice import largest_inside_rudder_deg
 from .request import (
     DEFAULT_BOUNDS,
     Manoeuvre,
@@ -123,8 +125,14 @@ def simulate(request: dict[str, Any], bounds: WorkBounds = DEFAULT_BOUNDS) -> di
         response_extra["exact_metrics"] = _finite(exact.metrics)
     warnings.extend(run.warnings)
     if man.kind != "spiral":
-        warnings.extend(linear_range_warning(run.peak_v_prime, run.peak_r_prime,
-                                             man.rudder_deg))
+        def peaks_at(rudder_deg: float) -> tuple[float, float]:
+            other = _exact(system, replace(man, rudder_deg=rudder_deg), req.output)
+            return other.peak_v_prime, other.peak_r_prime
+
+        def inside() -> float | None:
+            return largest_inside_rudder_deg(peaks_at, man.rudder_deg) if man.rudder_deg else None
+
+        warnings.extend(linear_range_warning(run.peak_v_prime, run.peak_r_prime, inside))
     elif run.metrics["yaw_rate_gain_deg_s_per_deg"] is not None:
         warnings.extend(linear_range_warning(run.peak_v_prime, run.peak_r_prime, None))
     metrics = _finite(run.metrics)

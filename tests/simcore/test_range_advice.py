@@ -1,0 +1,51 @@
+"""The advised rudder angle is solved from the model: its run stays inside the linear range and
+a slightly larger one does not (docs/science.md section 8)."""
+
+from __future__ import annotations
+
+import re
+from typing import Any
+
+import pytest
+
+import simcore
+
+PAPER = {"preset": "paper-table1"}
+
+
+def warning_of(result: dict[str, Any]) -> str | None:
+    found = [w for w in result["warnings"] if "outside the linear range" in w]
+    return found[0] if found else None
+
+
+def simulate(manoeuvre: dict[str, Any], ship: dict[str, Any] | None = None) -> dict[str, Any]:
+    return simcore.simulate({"ship": ship or PAPER, "manoeuvre": {"speed_kn": 25, **manoeuvre}})
+
+
+@pytest.mark.parametrize("manoeuvre", [
+    {"kind": "turning_circle", "rudder_deg": -35},
+    {"kind": "turning_circle", "rudder_deg": -6.6},  # the issue's "6.6 deg stays inside": false
+    {"kind": "turning_circle", "rudder_deg": 20, "rudder_rate_deg_s": 2.3},
+    {"kind": "initial_turning", "rudder_deg": 35, "heading_deg": 10},
+    {"kind": "pullout", "rudder_deg": -20},
+    {"kind": "zigzag", "rudder_deg": 20, "heading_deg": 20},
+])
+def test_advised_rudder_stays_inside_and_a_slightly_larger_one_does_not(
+        manoeuvre: dict[str, Any]) -> None:
+    warning = warning_of(simulate(manoeuvre))
+    assert warning is not None
+    match = re.search(r"rudder_deg = (-?[\d.]+) deg is the largest angle", warning)
+    assert match, warning
+    advised = float(match.group(1))
+    assert advised * manoeuvre["rudder_deg"] > 0  # same side as the order
+    assert abs(advised) < abs(manoeuvre["rudder_deg"])
+    assert warning_of(simulate({**manoeuvre, "rudder_deg": advised})) is None
+    larger = advised + (0.2 if advised > 0 else -0.2)
+    assert warning_of(simulate({**manoeuvre, "rudder_deg": larger})) is not None
+
+
+def test_the_old_proportional_advice_is_gone() -> None:
+    """6.6 deg was advised for 35 deg by scaling the peaks; its run is outside the range."""
+    assert warning_of(simulate({"kind": "turning_circle", "rudder_deg": -6.6})) is not None
+    warning = warning_of(simulate({"kind": "turning_circle", "rudder_deg": -35}))
+    assert warning is not None and "6.6" not in warning
