@@ -22,10 +22,11 @@ import simcore  # noqa: E402
 START, END = "<!-- paper-table:start -->", "<!-- paper-table:end -->"
 
 # Table 2 of the paper, as printed (times in minutes there; converted to s here).
-PRINTED: dict[str, float] = {
+PRINTED: dict[str, float | None] = {
     "transfer_m": 64.305, "max_transverse_m": 0.013, "min_transverse_m": 128.596,
     "tactical_diameter_m": 128.609, "advance_m": 65.617, "tactical_diameter_over_length": 1.553,
-    "steady_turning_radius_m": 64.305, "time_to_90_deg_s": 4.258 * 60,
+    "steady_turning_radius_m": 64.305, "final_turning_radius_m": None,
+    "time_to_90_deg_s": 4.258 * 60,
     "time_to_180_deg_s": 8.517 * 60, "time_to_360_deg_s": 17.033 * 60,
 }
 ROWS = (
@@ -33,7 +34,8 @@ ROWS = (
     ("min_transverse_m", "Minimum transverse (m)"),
     ("tactical_diameter_m", "Tactical diameter (m)"),
     ("advance_m", "Advance (m)"), ("tactical_diameter_over_length", "Tactical diameter / L"),
-    ("steady_turning_radius_m", "Steady turning radius (m)"),
+    ("steady_turning_radius_m", "Steady turning radius, asymptotic (m)"),
+    ("final_turning_radius_m", "Turning radius at the run's end (m)"),
     ("time_to_90_deg_s", "Time to 90 deg (s)"), ("time_to_180_deg_s", "Time to 180 deg (s)"),
     ("time_to_360_deg_s", "Time to 360 deg (s)"),
 )

@@ -21,6 +21,7 @@ from .errors import InvalidRequest, field_error
 from .linear import LinearSystem
 from .request import Manoeuvre, SolverOptions
 from .runner import RAD, RunResult
+from .turning import instantaneous_radius, steady_turn
 
 # How often the loop looks at the caller's deadline (a check costs about 50 ns, a step 9 us).
 _DEADLINE_EVERY = 256
@@ -165,9 +166,11 @@ def fixed_turning(system: LinearSystem, man: Manoeuvre, solver: SolverOptions) -
     ys = [row[5] for row in h]
     metrics["max_transverse_m"] = max(ys)
     metrics["min_transverse_m"] = min(ys)
-    v_end, r_end = st.s[0], st.s[1]
-    metrics["steady_turning_radius_m"] = (
-        system.length_m * math.sqrt(1 + v_end * v_end) / abs(r_end) if r_end else None)
+    # The steady turn is the fixed point of the step map, which for a constant rudder is the
+    # exact one (f(z*) = 0 for Euler and RK4 alike); the radius at the last step is another
+    # quantity, the instantaneous one, reported as final_turning_radius_m in both modes.
+    metrics.update(steady_turn(system, delta))
+    metrics["final_turning_radius_m"] = instantaneous_radius(system.length_m, st.s[0], st.s[1])
     return _result(st, metrics, [])
 
 

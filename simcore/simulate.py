@@ -35,7 +35,7 @@ from .request import (
 )
 from .runner import RunResult
 from .series import empty_series, to_lists
-from .turning import turning_circle
+from .turning import steady_values_note, turning_circle
 from .zigzag import zigzag
 
 _COMPARED = ("tactical_diameter_m", "advance_m", "first_overshoot_deg", "time_to_heading_s")
@@ -124,6 +124,8 @@ def simulate(request: dict[str, Any], bounds: WorkBounds = DEFAULT_BOUNDS) -> di
         warnings.extend(_step_comparison(run.metrics, exact.metrics, req.solver.dt_s))
         response_extra["exact_metrics"] = _finite(exact.metrics)
     warnings.extend(run.warnings)
+    if man.kind == "turning_circle":
+        warnings.extend(steady_values_note(run.metrics, block["nomoto"]["T1_s"]))
     if man.kind != "spiral":
         def peaks_at(rudder_deg: float) -> tuple[float, float]:
             other = _exact(system, replace(man, rudder_deg=rudder_deg), req.output)

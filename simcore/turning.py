@@ -28,6 +28,37 @@ def steady_turn(system: LinearSystem, delta_rad: float) -> dict[str, float | Non
     }
 
 
+def instantaneous_radius(length_m: float, v_prime: float, r_prime: float) -> float | None:
+    """Radius of the path at one instant, L sqrt(1 + v'^2) / |r'| (the steady formula applied
+    to the current state: it equals the steady radius only once the turn has settled)."""
+    return length_m * math.sqrt(1.0 + v_prime * v_prime) / abs(r_prime) if r_prime else None
+
+
+def steady_values_note(metrics: dict[str, float | None],
+                       slow_time_constant_s: float | None) -> list[str]:
+    """Say when a run ends far from the asymptotic steady turn it is shown next to."""
+    steady, final = metrics.get("steady_turning_radius_m"), metrics.get("final_turning_radius_m")
+    t_end = metrics.get("duration_s")
+    if steady is None or final is None or t_end is None:
+        return []
+    off = final / steady - 1.0
+    if abs(off) <= STEADY_NEAR_FRACTION:
+        return []
+    t1 = (f", {t_end / slow_time_constant_s:.2g} times the slow time constant "
+          f"T1 = {slow_time_constant_s:.0f} s" if slow_time_constant_s else "")
+    return [
+        "The steady values (steady_turning_radius_m, steady_yaw_rate_deg_s, "
+        "steady_drift_angle_deg) are the asymptotic limit of the linear model as t grows "
+        f"without bound, not values this run reaches: it ends at t = {t_end:.4g} s{t1}, with an "
+        f"instantaneous radius of {final:.4g} m (final_turning_radius_m), {100.0 * off:+.0f} % "
+        f"from the steady {steady:.4g} m. Compare the transient values (advance, tactical "
+        "diameter, the series) with final_turning_radius_m, not with the steady ones."]
+
+
+# The run's end counts as near the steady turn within 5 % of its radius.
+STEADY_NEAR_FRACTION = 0.05
+
+
 def cap_error(loc_field: str, what: str, reached_deg: float) -> InvalidRequest:
     return InvalidRequest([field_error(
         ["manoeuvre", loc_field],
@@ -94,6 +125,8 @@ def turning_circle(system: LinearSystem, man: Manoeuvre, output: OutputOptions) 
     }
     steady = steady_turn(system, delta)
     metrics["steady_turning_radius_m"] = steady.pop("steady_turning_radius_m")
+    v_end, r_end = pw.state(t_end)[:2]
+    metrics["final_turning_radius_m"] = instantaneous_radius(length, v_end, r_end)
     metrics["max_transverse_m"] = done.y_max
     metrics["min_transverse_m"] = done.y_min
     for deg in (90, 180, 360):

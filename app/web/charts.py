@@ -55,10 +55,12 @@ def heading_crossing(
 
 
 def drift_deg(v_m_s: Sequence[float], speed_m_s: float) -> list[float]:
-    """Drift angle β = atan(v/U) in degrees (positive while the ship slides to starboard)."""
+    """Drift angle β = atan2(-v, U) in degrees, positive while the ship slides to port: the
+    convention of simcore's steady_drift_angle_deg (docs/science.md section 1), so the chart and
+    the table agree in sign."""
     if speed_m_s <= 0:
         return [0.0 for _v in v_m_s]
-    return [math.degrees(math.atan2(v, speed_m_s)) for v in v_m_s]
+    return [math.degrees(math.atan2(-v, speed_m_s)) for v in v_m_s]
 
 
 def _extrema(t: Sequence[float], psi: Sequence[float]) -> list[tuple[float, float]]:

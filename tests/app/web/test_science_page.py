@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import html as html_lib
+import json
 import re
 
 import httpx
@@ -42,3 +44,36 @@ def test_a_35_deg_turn_is_judged(web_server: LiveServer) -> None:
     table = criteria_table(run_page(web_server, **{"manoeuvre.rudder_deg": "-35"}))
     assert "badge na" not in table
     assert table.count('class="badge pass"') + table.count('class="badge fail"') == 2
+
+
+def chart_data(html: str) -> dict:
+    match = re.search(r'<script type="application/json" id="chart-data">(.*?)</script>', html,
+                      re.S)
+    assert match, "no chart data"
+    return json.loads(html_lib.unescape(match.group(1)))
+
+
+def metric_row(html: str, key_label: str) -> str:
+    match = re.search(r"<tr[^>]*>(?:(?!</tr>).)*" + re.escape(key_label) + r".*?</tr>", html,
+                      re.S)
+    assert match, key_label
+    return match.group(0)
+
+
+def test_drift_angle_has_one_sign_convention_in_table_and_chart(web_server: LiveServer) -> None:
+    # A long 3 deg turn settles: the chart's last drift angle must match the steady one.
+    page = run_page(web_server, **{"manoeuvre.rudder_deg": "-3", "manoeuvre.duration_s": "900"})
+    drift = chart_data(page)["series"]["drift_deg"]
+    row = metric_row(page, "Steady drift angle")
+    steady = float(re.findall(r"[-−]?\d+(?:\.\d+)?", re.sub(r"<[^>]+>", " ", row))[0]
+                   .replace("−", "-"))
+    assert drift[-1] * steady > 0, (drift[-1], steady)
+    assert abs(drift[-1] - steady) <= 0.05 * abs(steady)
+
+
+def test_steady_values_are_labelled_asymptotic_next_to_the_final_radius(
+        web_server: LiveServer) -> None:
+    page = run_page(web_server, **{"manoeuvre.rudder_deg": "-35"})
+    assert "Steady turning radius (asymptotic" in page
+    assert "Turning radius at the end of the run (instantaneous)" in page
+    assert "asymptotic limit of the linear model" in page  # the paper run never gets near it
