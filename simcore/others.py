@@ -6,12 +6,10 @@ import math
 
 import numpy as np
 
-from . import limits
-from .errors import InvalidRequest, field_error
 from .linear import LinearSystem, Piecewise
 from .request import Manoeuvre, OutputOptions
 from .runner import RAD, RunResult, finish
-from .schedule import heading_crossing, march_steps, move_rudder, start_rudder, turn_sign
+from .schedule import heading_crossing
 from .trajectory import choose_rule, gauss_rule
 from .turning import cap_error, hold_rudder
 
@@ -58,55 +56,6 @@ def initial_turning(system: LinearSystem, man: Manoeuvre, output: OutputOptions)
         "empty (automatic) or make it longer."]
     return RunResult(metrics, done.columns, done.peak_v_prime, done.peak_r_prime, warnings,
                      events)
-
-
-def pullout(system: LinearSystem, man: Manoeuvre, output: OutputOptions) -> RunResult:
-    """Rudder back to midship from a turn with ``rudder_deg``; follow the yaw rate.
-
-    A stable ship (C > 0) starts in its exact steady turn; an unstable one has none, so it
-    starts where a turning circle from a straight course reaches 360 deg. At t = 0 the rudder
-    moves to 0 (step or at ``rudder_rate_deg_s``). Default duration: 5 / |slowest eigenvalue|
-    (the yaw rate of a stable ship has then fallen below 1 % of its start), capped.
-    """
-    delta = man.rudder_deg * RAD
-    rate = None if man.rudder_rate_deg_s is None else man.rudder_rate_deg_s * RAD
-    sign = turn_sign(system, delta)
-    if system.stable:
-        v0, r0 = system.steady(delta)
-    else:
-        approach, _ = start_rudder(system, delta, None)
-        h0, h_max = march_steps(system, delta)
-        t360 = heading_crossing(approach, sign, 2 * math.pi, 0.0, limits.DURATION_CAP_S, h0,
-                                h_max)
-        if t360 is None:
-            raise cap_error("rudder_deg", "the approach turn", 0.0)
-        v0, r0 = approach.state(t360)[:2]
-    pw = Piecewise(system)
-    pw.add_piece(0.0, v0, r0, 0.0, delta, 0.0)
-    move_rudder(pw, 0.0, delta, 0.0, rate)
-    slow = min(abs(system.lam1), abs(system.lam2)) if system.kind == "real" else abs(system.mu)
-    t_end = man.duration_s if man.duration_s is not None else min(
-        5.0 / max(slow, 1e-12), limits.DURATION_CAP_S)
-    if not math.isfinite(t_end) or t_end <= 0.0:
-        raise InvalidRequest([field_error(["manoeuvre", "duration_s"],
-                                          "set duration_s for this ship", "duration_needed")])
-    done = finish(pw, t_end, {}, output)
-    r_start = r0 * system.k / RAD
-    r_end = float(done.columns["r_deg_s"][-1])
-    metrics: dict[str, float | None] = {
-        "initial_yaw_rate_deg_s": r_start,
-        "final_yaw_rate_deg_s": r_end,
-        "yaw_rate_ratio": r_end / r_start if r_start else None,
-        "heading_change_deg": float(done.columns["psi_deg"][-1]),
-        "duration_s": t_end,
-    }
-    warnings = []
-    if not system.stable:
-        warnings.append(
-            "Pull-out of an unstable ship: with the rudder amidships the yaw rate does not die "
-            "out (in the linear model it grows), which is what directional instability means.")
-    return RunResult(metrics, done.columns, done.peak_v_prime, max(done.peak_r_prime, abs(r0)),
-                     warnings, {})
 
 
 def spiral(system: LinearSystem, man: Manoeuvre) -> RunResult:

@@ -20,7 +20,8 @@ from .fixed_step import (
 )
 from .indices import model_block
 from .linear import LinearSystem, SingularSystem, build_system
-from .others import initial_turning, pullout, spiral
+from .others import initial_turning, spiral
+from .pullout import pullout
 from .range_advice import largest_inside_rudder_deg
 from .request import (
     DEFAULT_BOUNDS,
