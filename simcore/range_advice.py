@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
-from . import limits
+from . import deadline, limits
 from .errors import InvalidRequest
 
 # Bisection stops when the bracket is this narrow (deg); the advice is rounded down to 0.1 deg.
@@ -27,6 +27,8 @@ def inside_range(peaks: tuple[float, float]) -> bool:
 
 
 def _inside_at(run_peaks: Peaks, rudder_deg: float) -> bool:
+    # Each rerun is a whole manoeuvre (about 15 per advice): the caller's deadline stops them.
+    deadline.check()
     try:
         return inside_range(run_peaks(rudder_deg))
     except InvalidRequest:  # e.g. too small to reach the run's last event: not advisable
