@@ -7,7 +7,7 @@ from dataclasses import replace
 from typing import Any
 
 from . import __version__, deadline
-from .advice import linear_range_warning, stability_warnings
+from .advice import linear_range_warning, stability_warnings, what_changes_c
 from .criteria import initial_turning_criteria, turning_criteria, zigzag_criteria
 from .derivatives import LinearModel, build_model
 from .errors import InvalidRequest, field_error
@@ -114,7 +114,10 @@ def simulate(request: dict[str, Any], bounds: WorkBounds = DEFAULT_BOUNDS) -> di
     block = model_block(model, ship.length_m, man.speed_m_s, ship.water_density_kg_m3, system)
     warnings = stability_warnings(model, system, block["nomoto"]["T1_s"],
                                   block["length_over_speed_s"])
-    run = _exact(system, man, req.output)
+    try:
+        run = _exact(system, man, req.output)
+    except InvalidRequest as exc:
+        raise _locate_out_of_model(exc, ship, man, model) from None
     response_extra: dict[str, Any] = {}
     if req.solver.method == "fixed_step" and man.kind != "spiral":
         exact = run
@@ -158,6 +161,30 @@ def simulate(request: dict[str, Any], bounds: WorkBounds = DEFAULT_BOUNDS) -> di
         response["solver"].update({"dt_s": req.solver.dt_s, "scheme": req.solver.scheme})
     response.update(response_extra)
     return response
+
+
+def _locate_out_of_model(exc: InvalidRequest, ship: ShipParticulars, man: Manoeuvre,
+                         model: LinearModel) -> InvalidRequest:
+    """Point a yaw rate beyond the model at what the request can change.
+
+    The runner names ship.derivatives; with no derivative in the request the hull estimates
+    themselves are unstable, and what the student can change is the run (duration or rudder).
+    """
+    if ship.derivative_overrides or not any(e["type"] == "out_of_model" for e in exc.errors):
+        return exc
+    loc: list[str | int] = ["manoeuvre",
+                            "duration_s" if man.duration_s is not None else "rudder_deg"]
+    errors = []
+    for e in exc.errors:
+        if e["type"] == "out_of_model":
+            peak = e["msg"].split(",")[0]
+            e = field_error(loc, f"{peak}: this ship, with the derivatives estimated from its "
+                            "particulars, is directionally unstable and its linear solution "
+                            "grows beyond any meaning within the run; use a shorter "
+                            "duration_s or a smaller rudder angle. " + what_changes_c(model),
+                            "out_of_model")
+        errors.append(e)
+    return InvalidRequest(errors)
 
 
 def _step_comparison(fixed: dict[str, float | None], exact: dict[str, float | None],

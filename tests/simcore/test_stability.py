@@ -92,3 +92,21 @@ def test_what_changes_c_matches_the_model() -> None:
     other = simcore.simulate({"ship": bigger_rudder,
                               "manoeuvre": {"kind": "spiral", "speed_kn": 25}})
     assert other["model"]["stability_C"] == c0
+
+
+def test_out_of_model_refusal_without_derivatives_names_the_run_not_ship_derivatives() -> None:
+    """G far aft makes the Clarke-estimated ship unstable (C < 0) with no derivative given."""
+    unstable_hull = {**simcore.presets.get_preset("paper-table1"), "xcg_m": -10.0}
+    with pytest.raises(simcore.InvalidRequest) as info:
+        simcore.simulate({"ship": unstable_hull, "manoeuvre": {
+            "kind": "turning_circle", "speed_kn": 25, "rudder_deg": -35, "duration_s": 600}})
+    (error,) = info.value.errors
+    assert error["type"] == "out_of_model"
+    assert error["loc"] == ["manoeuvre", "duration_s"]
+    assert "ship.derivatives" not in error["msg"] or "or ship.derivatives" in error["msg"]
+    assert "does not enter C" in error["msg"]
+    # With derivatives in the request, they remain the field to blame.
+    with pytest.raises(simcore.InvalidRequest) as info:
+        simcore.simulate({"ship": ship(C_NEGATIVE), "manoeuvre": {
+            "kind": "turning_circle", "speed_kn": 25, "rudder_deg": -10, "duration_s": 60}})
+    assert info.value.errors[0]["loc"] == ["ship", "derivatives"]
