@@ -7,6 +7,7 @@ T1 = -1/lambda_1, T2 = -1/lambda_2 (slow and fast pole), T3 from the zero. The f
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 from .derivatives import LinearModel
@@ -35,6 +36,10 @@ def nomoto_prime(model: LinearModel, system: LinearSystem | None = None) -> dict
         t_a, t_b = -1.0 / sy.lam1, -1.0 / sy.lam2
         out["T1"], out["T2"] = max(t_a, t_b), min(t_a, t_b)
     eig = sy.eigenvalues
+    # A pole at (or within rounding of) zero has no finite time constant: JSON has no inf.
+    for key in ("K", "T", "T1", "T2", "T3"):
+        if out[key] is not None and not math.isfinite(out[key]):
+            out[key] = None
     out["eigenvalues"] = [[z.real, z.imag] for z in eig]
     return out
 
@@ -67,7 +72,8 @@ def model_block(model: LinearModel, length_m: float, speed_m_s: float | None,
         tl = length_m / speed_m_s  # prime time -> seconds
 
         def sec(x: float | None) -> float | None:
-            return None if x is None else x * tl
+            seconds = None if x is None else x * tl
+            return seconds if seconds is None or math.isfinite(seconds) else None
 
         block["length_over_speed_s"] = tl
         block["nomoto"] = {

@@ -6,7 +6,7 @@ import math
 from dataclasses import replace
 from typing import Any
 
-from . import __version__, deadline
+from . import __version__, deadline, limits
 from .advice import linear_range_warning, stability_warnings, what_changes_c
 from .criteria import initial_turning_criteria, turning_criteria, zigzag_criteria
 from .derivatives import LinearModel, build_model
@@ -136,7 +136,11 @@ def simulate(request: dict[str, Any], bounds: WorkBounds = DEFAULT_BOUNDS) -> di
             return other.peak_v_prime, other.peak_r_prime
 
         def inside() -> float | None:
-            return largest_inside_rudder_deg(peaks_at, man.rudder_deg) if man.rudder_deg else None
+            if not man.rudder_deg:
+                return None
+            ratio = max(run.peak_v_prime / limits.LINEAR_RANGE_V_PRIME,
+                        run.peak_r_prime / limits.LINEAR_RANGE_R_PRIME)
+            return largest_inside_rudder_deg(peaks_at, man.rudder_deg, ratio)
 
         warnings.extend(linear_range_warning(run.peak_v_prime, run.peak_r_prime, inside))
     elif run.metrics["yaw_rate_gain_deg_s_per_deg"] is not None:

@@ -110,3 +110,14 @@ def test_out_of_model_refusal_without_derivatives_names_the_run_not_ship_derivat
         simcore.simulate({"ship": ship(C_NEGATIVE), "manoeuvre": {
             "kind": "turning_circle", "speed_kn": 25, "rudder_deg": -10, "duration_s": 60}})
     assert info.value.errors[0]["loc"] == ["ship", "derivatives"]
+
+
+def test_a_pole_at_zero_gives_null_time_constants_not_infinity() -> None:
+    """Found by the robustness property test: Y'v = 2.2e-308 puts a pole at ~1e-306."""
+    import json
+
+    result = simcore.simulate({"ship": ship({"Nv": 0.0, "Yv": 2.2250738585072014e-308}),
+                               "manoeuvre": {"kind": "turning_circle", "speed_kn": 0.5,
+                                             "rudder_deg": -35.0}})
+    json.dumps(result, allow_nan=False)
+    assert result["model"]["nomoto"]["T2_s"] is None
