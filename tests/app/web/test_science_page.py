@@ -77,3 +77,13 @@ def test_steady_values_are_labelled_asymptotic_next_to_the_final_radius(
     assert "Steady turning radius (asymptotic" in page
     assert "Turning radius at the end of the run (instantaneous)" in page
     assert "asymptotic limit of the linear model" in page  # the paper run never gets near it
+
+
+def test_unstable_pullout_page_shows_the_divergence_not_a_refusal(
+        web_server: LiveServer) -> None:
+    page = run_page(web_server, **{"manoeuvre.kind": "pullout", "manoeuvre.rudder_deg": "-35",
+                                   "ship.derivatives.Nv": "-0.01"})
+    assert "Pull-out of a directionally unstable ship" in page
+    assert "leaves the model&#39;s range" in page or "leaves the model's range" in page
+    assert "unstable steady turn" not in page or "reverse spiral" in page
+    assert "no steady turn" not in page
