@@ -7,6 +7,7 @@ T1 = -1/lambda_1, T2 = -1/lambda_2 (slow and fast pole), T3 from the zero. The f
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 from .derivatives import LinearModel
@@ -35,6 +36,10 @@ def nomoto_prime(model: LinearModel, system: LinearSystem | None = None) -> dict
         t_a, t_b = -1.0 / sy.lam1, -1.0 / sy.lam2
         out["T1"], out["T2"] = max(t_a, t_b), min(t_a, t_b)
     eig = sy.eigenvalues
+    # A pole at (or within rounding of) zero has no finite time constant: JSON has no inf.
+    for key in ("K", "T", "T1", "T2", "T3"):
+        if out[key] is not None and not math.isfinite(out[key]):
+            out[key] = None
     out["eigenvalues"] = [[z.real, z.imag] for z in eig]
     return out
 
@@ -44,6 +49,7 @@ def model_block(model: LinearModel, length_m: float, speed_m_s: float | None,
                 system: LinearSystem | None = None) -> dict[str, Any]:
     """The response's ``model`` block (contract names plus documented additions)."""
     nomoto = nomoto_prime(model, system)
+    prime = build_system(model, 1.0, 1.0)
     block: dict[str, Any] = {
         "name": "linear",
         "length_m": length_m,
@@ -54,7 +60,10 @@ def model_block(model: LinearModel, length_m: float, speed_m_s: float | None,
         "Iz_prime": model.Iz_prime,
         "xG_prime": model.xG_prime,
         "stability_C": model.stability_C,
-        "directionally_stable": model.stability_C > 0.0,
+        # Both eigenvalues in the left half-plane (C > 0 and tr(A) < 0); k = U/L > 0 scales
+        # A without changing either sign, so the prime system decides for every speed.
+        "directionally_stable": prime.stable,
+        "trace_A_prime": prime.trace,
         "water_density_kg_m3": water_density_kg_m3,
         "nomoto_prime": {k: nomoto[k] for k in ("K", "T", "T1", "T2", "T3")},
         "eigenvalues_prime": nomoto["eigenvalues"],
@@ -63,7 +72,8 @@ def model_block(model: LinearModel, length_m: float, speed_m_s: float | None,
         tl = length_m / speed_m_s  # prime time -> seconds
 
         def sec(x: float | None) -> float | None:
-            return None if x is None else x * tl
+            seconds = None if x is None else x * tl
+            return seconds if seconds is None or math.isfinite(seconds) else None
 
         block["length_over_speed_s"] = tl
         block["nomoto"] = {

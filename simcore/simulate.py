@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from typing import Any
 
-from . import __version__, deadline
-from .advice import linear_range_warning, stability_warnings
+from . import __version__, deadline, limits
+from .advice import linear_range_warning, stability_warnings, what_changes_c
 from .criteria import initial_turning_criteria, turning_criteria, zigzag_criteria
 from .derivatives import LinearModel, build_model
 from .errors import InvalidRequest, field_error
@@ -19,7 +20,9 @@ from .fixed_step import (
 )
 from .indices import model_block
 from .linear import LinearSystem, SingularSystem, build_system
-from .others import initial_turning, pullout, spiral
+from .others import initial_turning, spiral
+from .pullout import pullout
+from .range_advice import largest_inside_rudder_deg
 from .request import (
     DEFAULT_BOUNDS,
     Manoeuvre,
@@ -33,7 +36,7 @@ from .request import (
 )
 from .runner import RunResult
 from .series import empty_series, to_lists
-from .turning import turning_circle
+from .turning import steady_values_note, turning_circle
 from .zigzag import zigzag
 
 _COMPARED = ("tactical_diameter_m", "advance_m", "first_overshoot_deg", "time_to_heading_s")
@@ -109,8 +112,12 @@ def simulate(request: dict[str, Any], bounds: WorkBounds = DEFAULT_BOUNDS) -> di
     model = build_model(ship)
     system = _system(model, man.speed_m_s, ship.length_m)
     block = model_block(model, ship.length_m, man.speed_m_s, ship.water_density_kg_m3, system)
-    warnings = stability_warnings(model, block["nomoto"]["T1_s"], block["length_over_speed_s"])
-    run = _exact(system, man, req.output)
+    warnings = stability_warnings(model, system, block["nomoto"]["T1_s"],
+                                  block["length_over_speed_s"])
+    try:
+        run = _exact(system, man, req.output)
+    except InvalidRequest as exc:
+        raise _locate_out_of_model(exc, ship, man, model) from None
     response_extra: dict[str, Any] = {}
     if req.solver.method == "fixed_step" and man.kind != "spiral":
         exact = run
@@ -121,9 +128,21 @@ def simulate(request: dict[str, Any], bounds: WorkBounds = DEFAULT_BOUNDS) -> di
         warnings.extend(_step_comparison(run.metrics, exact.metrics, req.solver.dt_s))
         response_extra["exact_metrics"] = _finite(exact.metrics)
     warnings.extend(run.warnings)
+    if man.kind == "turning_circle":
+        warnings.extend(steady_values_note(run.metrics, block["nomoto"]["T1_s"]))
     if man.kind != "spiral":
-        warnings.extend(linear_range_warning(run.peak_v_prime, run.peak_r_prime,
-                                             man.rudder_deg))
+        def peaks_at(rudder_deg: float) -> tuple[float, float]:
+            other = _exact(system, replace(man, rudder_deg=rudder_deg), req.output)
+            return other.peak_v_prime, other.peak_r_prime
+
+        def inside() -> float | None:
+            if not man.rudder_deg:
+                return None
+            ratio = max(run.peak_v_prime / limits.LINEAR_RANGE_V_PRIME,
+                        run.peak_r_prime / limits.LINEAR_RANGE_R_PRIME)
+            return largest_inside_rudder_deg(peaks_at, man.rudder_deg, ratio)
+
+        warnings.extend(linear_range_warning(run.peak_v_prime, run.peak_r_prime, inside))
     elif run.metrics["yaw_rate_gain_deg_s_per_deg"] is not None:
         warnings.extend(linear_range_warning(run.peak_v_prime, run.peak_r_prime, None))
     metrics = _finite(run.metrics)
@@ -146,6 +165,30 @@ def simulate(request: dict[str, Any], bounds: WorkBounds = DEFAULT_BOUNDS) -> di
         response["solver"].update({"dt_s": req.solver.dt_s, "scheme": req.solver.scheme})
     response.update(response_extra)
     return response
+
+
+def _locate_out_of_model(exc: InvalidRequest, ship: ShipParticulars, man: Manoeuvre,
+                         model: LinearModel) -> InvalidRequest:
+    """Point a yaw rate beyond the model at what the request can change.
+
+    The runner names ship.derivatives; with no derivative in the request the hull estimates
+    themselves are unstable, and what the student can change is the run (duration or rudder).
+    """
+    if ship.derivative_overrides or not any(e["type"] == "out_of_model" for e in exc.errors):
+        return exc
+    loc: list[str | int] = ["manoeuvre",
+                            "duration_s" if man.duration_s is not None else "rudder_deg"]
+    errors = []
+    for e in exc.errors:
+        if e["type"] == "out_of_model":
+            peak = e["msg"].split(",")[0]
+            e = field_error(loc, f"{peak}: this ship, with the derivatives estimated from its "
+                            "particulars, is directionally unstable and its linear solution "
+                            "grows beyond any meaning within the run; use a shorter "
+                            "duration_s or a smaller rudder angle. " + what_changes_c(model),
+                            "out_of_model")
+        errors.append(e)
+    return InvalidRequest(errors)
 
 
 def _step_comparison(fixed: dict[str, float | None], exact: dict[str, float | None],

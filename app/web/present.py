@@ -11,7 +11,7 @@ from app.web.i18n import gettext as _
 # Table 2 order first (the paper's rows), then zig-zag and anything else the core adds.
 METRIC_ORDER = (
     "transfer_m", "max_transverse_m", "min_transverse_m", "tactical_diameter_m", "advance_m",
-    "tactical_diameter_over_length", "steady_turning_radius_m",
+    "tactical_diameter_over_length", "steady_turning_radius_m", "final_turning_radius_m",
     "time_to_90_deg_s", "time_to_180_deg_s", "time_to_360_deg_s",
     "first_overshoot_deg", "second_overshoot_deg", "initial_turning_time_s",
     "time_to_second_execute_s",
@@ -24,7 +24,8 @@ def metric_labels() -> dict[str, str]:
         "transfer_m": _("Transfer"),
         "tactical_diameter_m": _("Tactical diameter"),
         "tactical_diameter_over_length": _("Tactical diameter / L"),
-        "steady_turning_radius_m": _("Steady turning radius"),
+        "steady_turning_radius_m": _("Steady turning radius (asymptotic, t → ∞)"),
+        "final_turning_radius_m": _("Turning radius at the end of the run (instantaneous)"),
         "max_transverse_m": _("Maximum transverse (largest y)"),
         "min_transverse_m": _("Minimum transverse (smallest y)"),
         "time_to_90_deg_s": _("Time to 90° heading change"),
@@ -34,8 +35,8 @@ def metric_labels() -> dict[str, str]:
         "second_overshoot_deg": _("Second overshoot angle"),
         "initial_turning_time_s": _("Initial turning time"),
         "time_to_second_execute_s": _("Time to second rudder execute"),
-        "steady_yaw_rate_deg_s": _("Steady yaw rate"),
-        "steady_drift_angle_deg": _("Steady drift angle"),
+        "steady_yaw_rate_deg_s": _("Steady yaw rate (asymptotic, t → ∞)"),
+        "steady_drift_angle_deg": _("Steady drift angle (asymptotic; + sliding to port)"),
         "duration_s": _("Simulated time"),
         "initial_yaw_rate_deg_s": _("Yaw rate when the rudder is returned to zero"),
         "final_yaw_rate_deg_s": _("Residual yaw rate at the end"),
@@ -107,7 +108,7 @@ def metric_rows(metrics: Mapping[str, Any]) -> list[MetricRow]:
     ]
 
 
-MODEL_SCALARS = ("m_prime", "Iz_prime", "xG_prime", "stability_C")
+MODEL_SCALARS = ("m_prime", "Iz_prime", "xG_prime", "stability_C", "trace_A_prime")
 
 
 def model_rows(model: Mapping[str, Any], overridden: Mapping[str, Any]) -> dict[str, Any]:
