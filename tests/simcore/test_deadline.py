@@ -20,12 +20,17 @@ LONG_FIXED_STEP: dict[str, Any] = {
 
 
 def test_a_fixed_step_run_stops_at_the_deadline() -> None:
+    # The whole run first: it completes without a deadline (so the deadline is what stops the
+    # second one), and its time is the yardstick — a relative bound, not an absolute one, holds
+    # on a loaded machine where everything is slower alike.
     started = time.monotonic()
-    with simcore.deadline.until(started + 0.05), pytest.raises(simcore.DeadlineExceeded):
-        simcore.simulate(LONG_FIXED_STEP)
-    assert time.monotonic() - started < 0.1
-    # The same run without a deadline completes (the deadline was what stopped it).
     assert simcore.simulate(LONG_FIXED_STEP)["metrics"]["steps"] == 50_000
+    whole_s = time.monotonic() - started
+    started = time.monotonic()
+    with simcore.deadline.until(started + whole_s / 10), pytest.raises(
+            simcore.DeadlineExceeded):
+        simcore.simulate(LONG_FIXED_STEP)
+    assert time.monotonic() - started < whole_s / 2
 
 
 def test_a_passed_deadline_stops_a_run_before_it_starts_and_is_scoped() -> None:
