@@ -79,25 +79,22 @@ def linear_range_warning(peak_v_prime: float, peak_r_prime: float,
     parts = []
     if peak_v_prime > vt:
         beta = math.degrees(math.atan(peak_v_prime))
-        parts.append(f"|v'| reaches {peak_v_prime:.3g} (drift angle about {beta:.0f} deg; "
-                     f"threshold {vt:g})")
+        parts.append(f"|v'| reaches {peak_v_prime:.3g} (drift about {beta:.0f} deg; "
+                     f"limit {vt:g})")
     if peak_r_prime > rt:
-        parts.append(f"|r'| reaches {peak_r_prime:.3g} (turning radius about "
-                     f"{1.0 / peak_r_prime:.2g} L; threshold {rt:g}, i.e. 3.3 L)")
+        parts.append(f"|r'| reaches {peak_r_prime:.3g} (radius about "
+                     f"{1.0 / peak_r_prime:.2g} L; limit {rt:g}, i.e. {1.0 / rt:.2g} L)")
     advice = ""
     if inside_rudder is not None:
         angle = inside_rudder()
         if angle is None:
-            advice = (" Rerunning this manoeuvre with smaller rudder angles, none of 0.1 deg "
-                      "or more stays inside the range.")
+            advice = (" Rerun with smaller rudder angles: none of 0.1 deg or more stays "
+                      "inside the range.")
         else:
-            advice = (f" Rerunning this manoeuvre (exact solution, same duration rule), "
-                      f"rudder_deg = {angle:g} deg is the largest angle (to 0.1 deg) whose run "
-                      "stays inside the range; the response is not proportional to the angle.")
+            advice = (f" Rerunning this manoeuvre, rudder_deg = {angle:g} deg is the largest "
+                      "angle (to 0.1 deg) that stays inside the range.")
     return [
-        "This run is outside the linear range of the model: " + "; ".join(parts) + ". The linear "
-        "derivatives come from small-motion captive tests (Clarke 1983) and ignore the "
-        "nonlinear cross-flow drag that dominates at larger drift angles and tighter turns, so "
-        "the real ship would turn on a much larger circle; read these numbers as qualitative."
-        + advice
+        "This run is outside the linear range of the model: " + "; ".join(parts) + ". Its "
+        "derivatives come from small-motion tests (Clarke 1983) and ignore nonlinear cross-flow "
+        "drag, so the real ship turns wider: read these numbers as qualitative." + advice
     ]

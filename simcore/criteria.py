@@ -71,9 +71,8 @@ def turning_criteria(metrics: dict[str, float | None], length_m: float,
                      rudder_deg: float) -> list[dict[str, Any]]:
     reason = None
     if abs(rudder_deg) < MAX_RUDDER_DEG - 1e-9:
-        reason = (f"IMO judges advance and tactical diameter at the maximum rudder angle "
-                  f"({MAX_RUDDER_DEG:g} deg); this run used {abs(rudder_deg):g} deg, so the "
-                  "limits do not apply to it")
+        reason = (f"only at the maximum rudder angle ({MAX_RUDDER_DEG:g} deg); this run used "
+                  f"{abs(rudder_deg):g} deg")
     return [
         criterion("advance", metrics.get("advance_m"), ADVANCE_LIMIT_L * length_m, "m",
                   _RULE_ADVANCE, not_applicable=reason),

@@ -44,15 +44,13 @@ def steady_values_note(metrics: dict[str, float | None],
     off = final / steady - 1.0
     if abs(off) <= STEADY_NEAR_FRACTION:
         return []
-    t1 = (f", {t_end / slow_time_constant_s:.2g} times the slow time constant "
-          f"T1 = {slow_time_constant_s:.0f} s" if slow_time_constant_s else "")
+    t1 = (f" ({t_end / slow_time_constant_s:.2g} T1, T1 = {slow_time_constant_s:.0f} s)"
+          if slow_time_constant_s else "")
     return [
-        "The steady values (steady_turning_radius_m, steady_yaw_rate_deg_s, "
-        "steady_drift_angle_deg) are the asymptotic limit of the linear model as t grows "
-        f"without bound, not values this run reaches: it ends at t = {t_end:.4g} s{t1}, with an "
-        f"instantaneous radius of {final:.4g} m (final_turning_radius_m), {100.0 * off:+.0f} % "
-        f"from the steady {steady:.4g} m. Compare the transient values (advance, tactical "
-        "diameter, the series) with final_turning_radius_m, not with the steady ones."]
+        "The steady values are the asymptotic limit of the linear model as t grows without "
+        f"bound, not values this run reaches: it ends at t = {t_end:.4g} s{t1} on a radius of "
+        f"{final:.4g} m, {100.0 * off:+.0f} % from the steady {steady:.4g} m. Compare advance, "
+        "tactical diameter and the series with the radius at the run's end."]
 
 
 # The run's end counts as near the steady turn within 5 % of its radius.

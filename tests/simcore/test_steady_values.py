@@ -42,7 +42,9 @@ def test_a_run_ending_far_from_the_steady_turn_says_so() -> None:
     assert warning is not None
     t1 = result["model"]["nomoto"]["T1_s"]
     assert result["metrics"]["duration_s"] < t1  # the run is short against T1 ...
-    assert "slow time constant" in warning and "final_turning_radius_m" in warning
+    # ... and the warning says so with the numbers: T1 and the radius at the run's end
+    assert f"T1 = {t1:.0f} s" in warning
+    assert f"radius of {result['metrics']['final_turning_radius_m']:.4g} m" in warning
 
 
 def test_a_run_long_enough_to_settle_has_no_such_warning() -> None:
