@@ -1,4 +1,4 @@
-"""Pydantic models of the JSON API, mirroring ``contract.md``.
+"""Pydantic models of the JSON API, mirroring the request/response contract of docs/api.md.
 
 Numeric ranges and help texts come from ``simcore.limits.FIELDS`` (one source of truth); simcore
 validates again (it also serves the CLI), and anything it refuses becomes the same 422 problem.
