@@ -1,4 +1,4 @@
-"""``simulate(request) -> dict``: the one entry point (the contract of docs/api.md, model "linear")."""
+"""``simulate(request) -> dict``: the one entry point (docs/api.md's contract, model "linear")."""
 
 from __future__ import annotations
 
