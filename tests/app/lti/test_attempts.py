@@ -16,15 +16,16 @@ def reference_answers() -> dict[str, str]:
             for m in ("advance_m", "transfer_m", "tactical_diameter_m")}
 
 
-def test_comment_describes_the_attempt_the_best_policy_kept(pair: Pair) -> None:
-    """A perfect attempt, then a worse one: the score stays the best one's, and so must the
-    comment (Moodle showed 100 next to "2 of 3 tests passed" of the later attempt)."""
+def right_then_worse(pair: Pair, user: str, policy: str, maximum: int) -> list[dict]:  # type: ignore[type-arg]
+    """A student of a ``policy`` assignment submits a perfect attempt, then one with 2 of 3
+    right; returns the two scores the platform received, in order."""
     tool, platform = pair.tool, pair.platform
-    platform.add_lineitem("course-1", {"label": "Best", "scoreMaximum": 10,
-                                       "resourceLinkId": "best-link"})
-    spec = LaunchSpec(user_id="best-student", roles=[LEARNER], resource_link_id="best-link",
+    link = f"{user}-link"
+    platform.add_lineitem("course-1", {"label": policy, "scoreMaximum": maximum,
+                                       "resourceLinkId": link})
+    spec = LaunchSpec(user_id=user, roles=[LEARNER], resource_link_id=link,
                       custom={"shiplab_assignment": "paper-turning-circle",
-                              "shiplab_policy": "best", "shiplab_score_maximum": "10"})
+                              "shiplab_policy": policy, "shiplab_score_maximum": str(maximum)})
     student = Browser()
     answer = launch(student, platform, spec)
     assert answer.status_code == 303
@@ -33,9 +34,14 @@ def test_comment_describes_the_attempt_the_best_policy_kept(pair: Pair) -> None:
     worse = {**right, "answer.advance_m": "1.0"}  # 2 of 3 right
     for n, form in enumerate((right, worse), start=1):
         assert student.post(url, data=form).status_code == 303
-        wait_for(lambda n=n: len([s for s in platform.scores
-                                  if s["userId"] == "best-student"]) == n)
-    first, second = [s for s in platform.scores if s["userId"] == "best-student"]
+        wait_for(lambda n=n: len([s for s in platform.scores if s["userId"] == user]) == n)
+    return [s for s in platform.scores if s["userId"] == user]
+
+
+def test_comment_describes_the_attempt_the_best_policy_kept(pair: Pair) -> None:
+    """A perfect attempt, then a worse one: the score stays the best one's, and so must the
+    comment (Moodle showed 100 next to "2 of 3 tests passed" of the later attempt)."""
+    first, second = right_then_worse(pair, "best-student", "best", 10)
     assert first["scoreGiven"] == 10 and first["comment"] == (
         "Attempt 1 (best attempt counts): 3 of 3 tests passed.")
     assert second["scoreGiven"] == 10
@@ -44,20 +50,6 @@ def test_comment_describes_the_attempt_the_best_policy_kept(pair: Pair) -> None:
 
 
 def test_comment_under_the_last_policy_is_the_latest_attempt(pair: Pair) -> None:
-    tool, platform = pair.tool, pair.platform
-    platform.add_lineitem("course-1", {"label": "Last", "scoreMaximum": 3,
-                                       "resourceLinkId": "last-link"})
-    spec = LaunchSpec(user_id="last-student", roles=[LEARNER], resource_link_id="last-link",
-                      custom={"shiplab_assignment": "paper-turning-circle",
-                              "shiplab_policy": "last", "shiplab_score_maximum": "3"})
-    student = Browser()
-    answer = launch(student, platform, spec)
-    url = f"{tool.url}/lti/assignment?lt={token_of(answer.headers['location'])}"
-    right = reference_answers()
-    for n, form in enumerate((right, {**right, "answer.advance_m": "1.0"}), start=1):
-        assert student.post(url, data=form).status_code == 303
-        wait_for(lambda n=n: len([s for s in platform.scores
-                                  if s["userId"] == "last-student"]) == n)
-    last = [s for s in platform.scores if s["userId"] == "last-student"][-1]
+    last = right_then_worse(pair, "last-student", "last", 3)[-1]
     assert last["scoreGiven"] == 2
     assert last["comment"] == "Attempt 2 (last attempt counts): 2 of 3 tests passed."
